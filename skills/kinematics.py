@@ -21,6 +21,11 @@ class PlanningError(Exception):
     """No joint solution for a pose or a line; the message says which and why."""
 
 
+class Unreachable(PlanningError):
+    """The IK found no solution for a pose at all (after its seeds, library and restarts): trying the same pose
+    again from another seed is not worth it."""
+
+
 def arm_joints(robot) -> list[str]:
     """The joints the arm commands: torso and arm planning groups (coupled followers excluded)."""
     return [j for j in robot.group_joints if j not in robot.followers]
@@ -57,7 +62,7 @@ def solve_pose(
     res = robot.solve_ik(target, seed=dict(seed), free_axis=free_axis, **options)
     if not res.success:
         p = target[:3, 3]
-        raise PlanningError(
+        raise Unreachable(
             f"no IK solution for the {what} at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) in the base frame: {res.message}"
         )
     out = dict(seed)

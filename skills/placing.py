@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robots.body import Pose2D
-from skills.kinematics import PlanningError, grasp_frame_pose, pose_matrix, solve_line, solve_pose
+from skills.kinematics import PlanningError, Unreachable, grasp_frame_pose, pose_matrix, solve_line, solve_pose
 
 UP = np.array([0.0, 0.0, 1.0])
 PAD_HALF_WIDTH = 0.02  # m: the finger pads' half extent across the closing axis (generous for all robots)
@@ -192,11 +192,17 @@ def plan_spot(
     above = release + approach_height * UP
     error: PlanningError | None = None
     for seed in [q, *extra_seeds]:
+        q_release = None
         try:
             # one cheap IK first: most unreachable spots fail here
             q_release = solve_pose(robot, pose_matrix(release, rot), seed, what="release")
             q_above = solve_pose(robot, pose_matrix(above, rot), q_release, what="pre-place")
             descent = solve_line(robot, above, release, rot, q_above, what="placing descent")
+        except Unreachable as exc:
+            error = exc
+            if q_release is None:  # the release pose itself has no IK solution: another seed will not find one
+                break
+            continue
         except PlanningError as exc:
             error = exc
             continue

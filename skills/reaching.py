@@ -25,6 +25,7 @@ from robots.body import Pose2D
 from skills.grasping import GraspGeometry, GraspPlan, flipped, plan_grasp
 from skills.kinematics import (
     PlanningError,
+    Unreachable,
     grasp_frame_pose,
     joint_distance,
     pose_matrix,
@@ -33,6 +34,10 @@ from skills.kinematics import (
 )
 
 UP = np.array([0.0, 0.0, 1.0])
+
+
+class GraspUnreachable(PlanningError):
+    """The grasp pose itself has no IK solution from this base pose."""
 
 
 @dataclass
@@ -84,6 +89,7 @@ def plan_reach(
                 rand[j] = float(rng.uniform(lo, hi))
             seeds.append(rand)
     errors: list[str] = []
+    dead: set[int] = set()
     for s in seeds:
         try:
             return _plan_reach(
@@ -99,9 +105,12 @@ def plan_reach(
                 approach_cone,
                 max_heading_error,
                 clear,
+                dead,
             )
         except PlanningError as exc:
             errors.append(str(exc))
+            if len(dead) == 2:  # neither finger order has an IK solution at the grasp: no seed changes that
+                break
     raise PlanningError(errors[0])
 
 
@@ -118,7 +127,10 @@ def _plan_reach(
     approach_cone: float,
     max_heading_error: float,
     clear,
+    dead: set[int],
 ) -> ReachPlan:
+    """The reach plan from one seed; `dead` collects the finger orders (0 as planned, 1 flipped) whose grasp pose
+    has no IK solution, which are then skipped (the grasp does not depend on the pre-grasp distance)."""
     max_open = float(robot.profile.gripper.max_opening)
     plan_map = plan_grasp(record, base, table_height, geometry, tip_depth=tip_depth, max_opening=max_open)
     plan = plan_map.in_base(base)
@@ -130,7 +142,9 @@ def _plan_reach(
     distances = [first] + [d for d in (0.1, 0.06) if d < first - 1e-9 and d >= geometry.min_pregrasp_distance]
     for distance in distances:
         best: tuple[float, ReachPlan] | None = None
-        for variant in (plan, flipped(plan)):
+        for index, variant in enumerate((plan, flipped(plan))):
+            if index in dead:
+                continue
             try:
                 rp = _plan_variant(
                     robot,
@@ -146,6 +160,10 @@ def _plan_reach(
                 )
                 if clear is not None and not all(clear(q) for q in [*rp.descent, *rp.line]):
                     raise PlanningError(f"the arm would touch the table reaching the {record['class']}")
+            except GraspUnreachable as exc:
+                dead.add(index)
+                errors.append(str(exc))
+                continue
             except PlanningError as exc:
                 errors.append(str(exc))
                 continue
@@ -174,13 +192,16 @@ def _plan_variant(
     vertical = rot.T @ UP  # the table normal in grasp-frame coordinates
     what = f"{plan.object_class} grasp"
     # 1. the grasp: a glass from any side; a top-down grasp at its rotation, or turned within its tolerance
-    if plan.side_grasp:
-        q_grasp = solve_pose(robot, target, seed, free_axis=vertical, what=what)
-    else:
-        try:
-            q_grasp = solve_pose(robot, target, seed, what=what)
-        except PlanningError:
+    try:
+        if plan.side_grasp:
             q_grasp = solve_pose(robot, target, seed, free_axis=vertical, what=what)
+        else:
+            try:
+                q_grasp = solve_pose(robot, target, seed, what=what)
+            except Unreachable:
+                q_grasp = solve_pose(robot, target, seed, free_axis=vertical, what=what)
+    except Unreachable as exc:
+        raise GraspUnreachable(str(exc)) from None
     wanted_closing = plan.closing
     rot = grasp_frame_pose(robot, q_grasp)[:3, :3]
     approach = rot @ approach_axis
