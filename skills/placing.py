@@ -22,6 +22,7 @@ from skills.kinematics import PlanningError, Unreachable, grasp_frame_pose, pose
 UP = np.array([0.0, 0.0, 1.0])
 PAD_HALF_WIDTH = 0.02  # m: the finger pads' half extent across the closing axis (generous for all robots)
 PAD_THICKNESS = 0.015  # m: how far a pad reaches beyond the opening
+RELEASE_RESTARTS = 2  # random IK restarts per release pose: many spots are tried, most unreachable ones fail fast
 
 
 def rot_z(yaw: float) -> np.ndarray:
@@ -195,7 +196,7 @@ def plan_spot(
         q_release = None
         try:
             # one cheap IK first: most unreachable spots fail here
-            q_release = solve_pose(robot, pose_matrix(release, rot), seed, what="release")
+            q_release = solve_pose(robot, pose_matrix(release, rot), seed, what="release", restarts=RELEASE_RESTARTS)
             q_above = solve_pose(robot, pose_matrix(above, rot), q_release, what="pre-place")
             descent = solve_line(robot, above, release, rot, q_above, what="placing descent")
         except Unreachable as exc:

@@ -218,7 +218,16 @@ def _plan_variant(
     errors = []
     for free in (None, vertical):
         try:
-            q_pre = solve_pose(robot, pose_matrix(pre, rot), q_grasp, free_axis=free, what=f"{what} pre-grasp")
+            # at the grasp's rotation, only near the grasp's solution (another branch would not make a straight
+            # line); turning about the vertical gets the full search
+            q_pre = solve_pose(
+                robot,
+                pose_matrix(pre, rot),
+                q_grasp,
+                free_axis=free,
+                what=f"{what} pre-grasp",
+                **({"restarts": 0} if free is None else {}),
+            )
             line = solve_line(robot, pre, plan.position, rot, q_pre, step=step, what=f"{what} approach", free_axis=free)
             if free is not None:
                 _check_turn(robot, line, plan, wanted_closing, approach_axis, closing_axis, max_heading_error)
