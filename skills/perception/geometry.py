@@ -183,6 +183,7 @@ class ObjectFeatures:
     depth: float  # reference depth of the object along the optical axis (m)
     from_silhouette: bool
     mask: np.ndarray | None = field(default=None, repr=False)  # full-resolution mask cropped to bbox
+    truncated: bool = False  # cut by the image border, the table region's edge or an ignored region
 
     def vector(self) -> dict[str, float]:
         """The scalar features the classifier uses."""

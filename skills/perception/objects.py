@@ -30,7 +30,9 @@ class ObjectInfo:
       depth), `point_count`;
     - `roll`, `pitch`, `yaw`: the class-specific gripper orientation for the grasp;
     - `priority`: the class's priority constant; `confidence` in [0, 1];
-    - `mask` (optional): the instance mask cropped to `bbox` (bool, h x w).
+    - `mask` (optional): the instance mask cropped to `bbox` (bool, h x w);
+    - `truncated`: the mask touches the image border, the edge of the searched table region or an ignored
+      region (e.g. the robot's own arm), so area, extent and PCA describe only the visible part.
     """
 
     object_class: str
@@ -53,6 +55,7 @@ class ObjectInfo:
     priority: float
     confidence: float
     mask: np.ndarray | None = field(default=None, repr=False, compare=False)
+    truncated: bool = False
 
     def to_dict(self) -> dict:
         """A JSON-friendly summary (no mask)."""
@@ -76,4 +79,5 @@ class ObjectInfo:
             "yaw": float(self.yaw),
             "priority": float(self.priority),
             "confidence": float(self.confidence),
+            "truncated": bool(self.truncated),
         }

@@ -4,6 +4,10 @@ Per frame: the table plane by RANSAC on a sparse depth grid; the table's image r
 tallest object) and its colour (white balance); colour labels of the ROI at 1/scale resolution through the
 model's lookup table; segmentation; a depth-dependent area check; 3D features of the masked pixels only; the
 paper's classification; the `ObjectInfo` message with class-specific grasp angles and the priority constant.
+
+An optional `ignore_mask` (full resolution, True = not the scene, e.g. the robot's own arm projected from its
+kinematics) takes pixels out of the segmentation; an object whose mask touches it, the image border or the edge
+of the table region is flagged `truncated` (its area and PCA describe only the visible part).
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ from skills.perception.segmentation import SegmentationParams, Segmenter
 
 if TYPE_CHECKING:  # only for annotations: the library needs no robot code at run time
     from robots.body import CameraFrame
+
+
+IGNORED = 255  # label of the pixels an ignore mask takes out (never a colour index)
 
 
 class FrameError(ValueError):
@@ -105,9 +112,13 @@ class Perception:
             crop = cv2.resize(crop, ((x1 - x0) // s, (y1 - y0) // s), interpolation=cv2.INTER_NEAREST)
         return self.model.colours.label_image(crop, self.model.colours.gains(view.table_rgb))
 
-    def features(self, frame: CameraFrame) -> list[ObjectFeatures]:
-        """Segment the frame and measure every object (no classification): the training input."""
+    def features(self, frame: CameraFrame, ignore_mask: np.ndarray | None = None) -> list[ObjectFeatures]:
+        """Segment the frame and measure every object (no classification): the training input.
+
+        `ignore_mask` (HxW bool, optional): pixels that are not the scene (see the module docstring)."""
         check_frame(frame)
+        if ignore_mask is not None and np.shape(ignore_mask) != frame.rgb.shape[:2]:
+            raise FrameError(f"ignore_mask must be HxW like rgb {frame.rgb.shape[:2]}, got {np.shape(ignore_mask)}")
         view = self.table(frame)
         self.last_view = view
         if view.plane is None:
@@ -117,6 +128,9 @@ class Perception:
             return []
         labels = self.labels(frame, view)
         s = self.model.segmentation.scale
+        ignored = _label_mask(ignore_mask, view.roi, s) if ignore_mask is not None else None
+        if ignored is not None:
+            labels[ignored] = IGNORED
         k = frame.intrinsics
         th = self.model.thresholds
         sp = self.model.segmentation
@@ -144,19 +158,22 @@ class Perception:
             if not view.on_table(f.center_point):
                 continue
             f.mask = _full_mask(mask, s)
+            f.truncated = _touches_edge(inst.box, mask, ignored, view.roi, s, frame.rgb.shape[:2])
             out.append(f)
         return out
 
     # --- the entry point ---------------------------------------------------------------------------------------
 
-    def detect(self, frame: CameraFrame) -> list[ObjectInfo]:
-        """Every object on the table, classified, nearest first. [] when no table is in view."""
+    def detect(self, frame: CameraFrame, ignore_mask: np.ndarray | None = None) -> list[ObjectInfo]:
+        """Every object on the table, classified, nearest first. [] when no table is in view.
+
+        `ignore_mask` (HxW bool, optional): pixels to leave out, e.g. the robot's own links."""
         if self.model.thresholds is None:
             raise ModelError(
                 f"model {self.model.name!r} has no thresholds: train them (learn_thresholds) before detect()"
             )
         objects = []
-        for f in self.features(frame):
+        for f in self.features(frame, ignore_mask):
             label, conf = classify(f, self.model.thresholds)
             objects.append(to_object_info(f, label, conf))
         objects.sort(key=lambda o: float(np.hypot(o.nearest_point[0], o.nearest_point[1])))
@@ -279,6 +296,43 @@ def _full_mask(mask: np.ndarray, s: int) -> np.ndarray:
     return cv2.resize(mask.view(np.uint8), (w * s, h * s), interpolation=cv2.INTER_NEAREST).view(bool)
 
 
+def _label_mask(ignore_mask: np.ndarray, roi: tuple[int, int, int, int], s: int) -> np.ndarray | None:
+    """The ROI part of a full-resolution ignore mask at the label resolution (a cell is ignored when any of its
+    pixels is); None when it ignores nothing there."""
+    x0, y0, x1, y1 = roi
+    crop = np.ascontiguousarray(ignore_mask[y0:y1, x0:x1], dtype=np.uint8)
+    if not crop.any():
+        return None
+    if s > 1:
+        crop = cv2.resize(crop, ((x1 - x0) // s, (y1 - y0) // s), interpolation=cv2.INTER_AREA)
+    return crop > 0
+
+
+def _touches_edge(
+    box, mask: np.ndarray, ignored: np.ndarray | None, roi: tuple[int, int, int, int], s: int, image: tuple[int, int]
+) -> bool:
+    """Whether an instance (box and mask at the label resolution of the ROI) reaches the image border or lies next
+    to ignored cells: then only part of the object is seen."""
+    x, y, w, h = box
+    x0, y0, x1, y1 = roi
+    H, W = ignored.shape if ignored is not None else mask.shape
+    hl, wl = (y1 - y0) // s, (x1 - x0) // s
+    if (x <= 0 and x0 <= 0) or (y <= 0 and y0 <= 0):
+        return True
+    if (x + w >= wl and x1 > image[1] - s) or (y + h >= hl and y1 > image[0] - s):
+        return True
+    if ignored is None:
+        return False
+    bx0, by0, bx1, by1 = max(x - 2, 0), max(y - 2, 0), min(x + w + 2, W), min(y + h + 2, H)
+    near = ignored[by0:by1, bx0:bx1]
+    if not near.any():
+        return False
+    grown = np.zeros(near.shape, dtype=np.uint8)
+    grown[y - by0 : y - by0 + h, x - bx0 : x - bx0 + w] = mask
+    grown = cv2.dilate(grown, np.ones((5, 5), np.uint8))
+    return bool(np.any(grown.view(bool) & near))
+
+
 def to_object_info(f: ObjectFeatures, object_class: str, confidence: float) -> ObjectInfo:
     """The paper's per-object message from the features and the class."""
     roll, pitch, yaw = grasp_angles(object_class, f)
@@ -303,4 +357,5 @@ def to_object_info(f: ObjectFeatures, object_class: str, confidence: float) -> O
         priority=PRIORITY[object_class],
         confidence=confidence,
         mask=f.mask,
+        truncated=f.truncated,
     )

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from py_trees.common import Status
 
 from robots import load_robot
-from robots.body import Pose2D
+from robots.body import CameraFrame, Pose2D
 from skills.head import LookAt, look_angles
 from skills.perceive import PerceiveTable
 from tests.skills.fakes import ScriptedPerception, bb_get, make_context, make_info, tick_until_done
@@ -86,3 +87,82 @@ def test_look_at_the_target_and_at_the_table():
         LookAt.Params(pan=0.1)  # pan without tilt
     with pytest.raises(ValueError):
         LookAt.Params(pan=0.1, tilt=0.0, at="table")  # two goals
+
+
+class MaskAwarePerception(ScriptedPerception):
+    """Scripted perception that also records the ignore masks it is given."""
+
+    def __init__(self, script):
+        super().__init__(script)
+        self.masks = []
+
+    def detect(self, frame, ignore_mask=None):
+        self.masks.append(ignore_mask)
+        return super().detect(frame)
+
+
+def _scan(script, **params):
+    robot = load_robot("hsr")
+    ctx = make_context(robot, perception=ScriptedPerception(script))
+    ctx.artifacts = Store()
+    s = PerceiveTable("perceive", params=PerceiveTable.Params(scan=[0.3, 0.0, -0.3], **params))
+    s.setup(context=ctx)
+    assert tick_until_done(s, ctx) == Status.SUCCESS
+    return bb_get("/perception/objects"), ctx
+
+
+def test_a_scan_keeps_the_whole_view_of_an_object_cut_by_the_border_in_another():
+    # view 1: the plate cut by the border looks like cutlery, off the plate's centre; view 2: the whole plate
+    cut = replace(make_info("cutlery", "red", (0.83, 0.02, 0.74), size=(0.06, 0.08, 0.02)), truncated=True)
+    whole = make_info("dish", "red", (0.83, -0.08, 0.74), size=(0.17, 0.23, 0.02))
+    bowl_cut = replace(make_info("glass", "green", (0.82, 0.32, 0.78), size=(0.04, 0.08, 0.06)), bbox=(0, 20, 6, 20))
+    bowl = make_info("bowl", "green", (0.80, 0.38, 0.78), size=(0.15, 0.15, 0.06))
+    other = make_info("dish", "blue", (0.83, -0.06, 0.74), size=(0.17, 0.23, 0.02))  # another colour: its own
+    objs, ctx = _scan([[cut, bowl], [whole, bowl_cut, other], []])
+    by = {(o["colour"], o["class"]): o for o in objs}
+    assert sorted(by) == [("blue", "dish"), ("green", "bowl"), ("red", "dish")]
+    assert by["red", "dish"]["views"] == 2 and by["green", "bowl"]["views"] == 2
+    assert not by["red", "dish"]["truncated"] and by["red", "dish"]["confidence"] == pytest.approx(0.9)
+    # every view is saved, side by side in one image
+    ((tag, shape, caption),) = ctx.artifacts.saved
+    assert tag == "perceive_table" and shape == (48, 3 * 64 + 2 * 4, 3) and "red dish" in caption
+
+
+def test_an_object_cut_in_every_view_is_kept_with_a_lower_confidence():
+    cut = replace(make_info("cutlery", "red", (0.83, 0.40, 0.74)), truncated=True)
+    far = make_info("bowl", "red", (0.83, -0.30, 0.76))  # same colour, elsewhere: another object
+    objs, _ = _scan([[cut], [cut, far], []], truncated_confidence=0.4)
+    assert len(objs) == 2
+    kept = next(o for o in objs if o["class"] == "cutlery")
+    assert kept["truncated"] and kept["confidence"] == pytest.approx(0.9 * 0.4) and kept["views"] == 2
+    assert next(o for o in objs if o["class"] == "bowl")["confidence"] == pytest.approx(0.9)
+
+
+def test_the_robot_is_masked_when_the_frame_comes_from_its_own_kinematics():
+    robot = load_robot("hsr")
+    perception = MaskAwarePerception([[]])
+    ctx = make_context(robot)
+    ctx.shared["perception_models"] = {"synthetic": perception}
+    body = ctx.body
+    body.joints.update({"arm_lift_joint": 0.1, "arm_flex_joint": -0.8, "wrist_flex_joint": -0.7})
+    hand = robot.frame_pose("hand_palm_link", body.joints)[:3, 3]
+    pan, tilt = look_angles(robot, hand, body.joints)
+    body.joints[robot.profile.head.pan_joint], body.joints[robot.profile.head.tilt_joint] = pan, tilt
+    k = robot.camera_intrinsics()
+    pose = robot.camera_pose(body.joints)
+    body.camera.capture = lambda: CameraFrame(
+        np.zeros((k.height, k.width, 3), np.uint8), np.full((k.height, k.width), np.nan, np.float32), k, pose, 0.0
+    )
+    s = PerceiveTable("perceive")
+    s.setup(context=ctx)
+    assert tick_until_done(s, ctx) == Status.SUCCESS
+    (mask,) = perception.masks
+    assert mask is not None and mask.shape == (k.height, k.width) and 0.01 < mask.mean() < 0.7
+    # a frame whose camera pose the kinematics does not give (the fake's identity pose): no mask
+    body.camera.capture = lambda: CameraFrame(
+        np.zeros((k.height, k.width, 3), np.uint8), np.full((k.height, k.width), np.nan, np.float32), k, np.eye(4), 0.0
+    )
+    s = PerceiveTable("perceive")
+    s.setup(context=ctx)
+    assert tick_until_done(s, ctx) == Status.SUCCESS
+    assert perception.masks[-1] is None
