@@ -1,10 +1,13 @@
-"""Keeping the arm off the table on its way: a check of joint-space motions against the one obstacle the arena
-map describes (the table: its rectangle and height), and a transit that goes around it when it must.
+"""Keeping the arm off the furniture the arena map describes: the table (its rectangle and height) and the
+dishwasher's placing regions (as solid boxes), checks of joint-space motions, and a transit that goes around
+the table when it must.
 
 The arm is sampled as points: the origins of every link below the first arm joint (hand, fingers included) and
 points along the lines between a joint and the next. A motion (straight legs in joint space, as the body
-follows them) is clear when no sample along it comes within `margin` of the table's top slab. The final slow
-approach to a grasp is not a transit (it goes close to the table on purpose) and is not checked here.
+follows them) is clear when no sample along it comes within `margin` of the table's top slab. The hand, which
+goes close to the table and into the racks on purpose, is checked by the corners of its links' collision shapes
+(`skills.kinematics.hand_corner_points`) with smaller margins. The final slow approach to a grasp is not a
+transit and is not checked by `path_clear`.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from robots.body import Pose2D
-from skills.kinematics import arm_waypoint, transit
+from skills.kinematics import arm_waypoint, hand_corner_points, hand_links, transit
 
 TABLE_SLAB = 0.25  # m below the top that count as the table (its top board and the space under its edge)
 
@@ -128,31 +131,22 @@ def safe_transit(
 def _body_frames(robot) -> tuple[str, ...]:
     """The arm frames that are not part of the hand (not below the last arm joint): these must stay clear of
     the table even during a grasp, when the hand itself is meant to be close to it."""
-    m = robot.model
-    last = m.getJointId(robot.profile.planning_groups.arm[-1])
-
-    def in_hand(j: int) -> bool:
-        while j > 0:
-            if j == last:
-                return True
-            j = m.parents[j]
-        return False
-
-    frames = _arm_frames(robot)
-    return tuple(f for f in frames if not in_hand(m.frames[m.getFrameId(f)].parentJoint))
+    hand = set(hand_links(robot))
+    return tuple(f for f in _arm_frames(robot) if f not in hand)
 
 
 def arm_clear_of_table(
     robot, q: Mapping[str, float], odom: Pose2D, arena, margin: float = 0.07, hand_margin: float = 0.015
 ) -> bool:
     """Whether the arm links above the hand (elbow, forearm, wrist) keep `margin` from the table at `q`, and the
-    hand's own links (not the finger pads, which go close to the table on purpose) keep `hand_margin`."""
+    collision shapes of the hand's own links (not the finger pads, which go close to the table on purpose) keep
+    `hand_margin`."""
     frames = _body_frames(robot)
     if frames and hits_table(arena, _map_points(robot, frames, q, odom), margin):
         return False
     pads = set(robot.profile.gripper.finger_pad_links) | {robot.profile.grasp_frame}
-    hand = [f for f in _arm_frames(robot) if f not in set(frames) and f not in pads]
-    return not (hand and hits_table(arena, _map_points(robot, hand, q, odom), hand_margin))
+    hand = [f for f in hand_links(robot) if f not in pads]
+    return not (hand and hits_table(arena, _to_map(hand_corner_points(robot, q, hand), odom), hand_margin))
 
 
 GROW = 0.05  # m the dishwasher's boxes are grown by, for the thickness of the arm's links
@@ -174,36 +168,51 @@ def _inside_any(points: np.ndarray, boxes) -> bool:
     return any(np.any(np.all((points >= lo) & (points <= hi), axis=1)) for lo, hi in boxes)
 
 
-def _map_points(robot, frames, q, odom: Pose2D) -> np.ndarray:
-    poses = robot.frame_poses(list(frames), q)
-    pts = np.array([poses[f][:3, 3] for f in frames])
+def _to_map(pts: np.ndarray, odom: Pose2D) -> np.ndarray:
+    """Base-frame points (N x 3) in the map frame."""
     c, s = math.cos(odom.yaw), math.sin(odom.yaw)
     out = pts.copy()
     out[:, :2] = pts[:, :2] @ np.array([[c, -s], [s, c]]).T + [odom.x, odom.y]
     return out
 
 
+def _map_points(robot, frames, q, odom: Pose2D) -> np.ndarray:
+    """Map-frame origins of `frames` at joints `q`."""
+    poses = robot.frame_poses(list(frames), q)
+    return _to_map(np.array([poses[f][:3, 3] for f in frames]), odom)
+
+
 def arm_clear_of_boxes(
-    robot, q: Mapping[str, float], odom: Pose2D, boxes, hand_boxes=(), wall: float = 0.04, top: float = 0.08
+    robot,
+    q: Mapping[str, float],
+    odom: Pose2D,
+    boxes,
+    hand_boxes=(),
+    gap: float = 0.01,
+    top: float = 0.08,
 ) -> bool:
-    """Whether the arm keeps out of `boxes` at `q`. The hand (below the last arm joint) may enter
-    `hand_boxes` (the region it places into and those around it), but only `wall` metres inside their sides
-    or `top` metres above their tops, so that its links do not catch on the walls; the rest of the arm may not
-    enter. (The points are link origins: the margins stand for the links' thickness.)"""
+    """Whether the arm keeps out of `boxes` (as `dishwasher_boxes_by_name` gives them, grown by `GROW`) at `q`.
+
+    The arm counts by its link origins, which the growth keeps a link's thickness away. The hand (below the
+    last arm joint) counts by the corners of its collision shapes, which must keep `gap` from the real boxes;
+    it may enter `hand_boxes` (the region it places into and those around it), but only `gap` inside their
+    sides or `top` metres above their tops, so that it does not catch on the walls.
+    """
     body = _map_points(robot, _body_frames(robot), q, odom)
     if _inside_any(body, boxes):
         return False
-    body_set = set(_body_frames(robot))
-    hand_frames = [f for f in _arm_frames(robot) if f not in body_set]
-    if not hand_frames:
+    if not hand_links(robot):
         return True
-    hand = _map_points(robot, hand_frames, q, odom)
-    others = [b for b in boxes if not any(b is h for h in hand_boxes)]
+    hand = _to_map(hand_corner_points(robot, q), odom)
+    shrink = np.full(3, GROW - gap)
+    lift = np.array([GROW - gap, GROW - gap, 0.0])  # the boxes reach down to the floor: keep their bottoms
+    others = [(lo + lift, hi - shrink) for lo, hi in boxes if not any(lo is h[0] for h in hand_boxes)]
     if _inside_any(hand, others):
         return False
     for lo, hi in hand_boxes:
+        lo, hi = lo + lift, hi - shrink  # the real box grown by `gap`
         inside = np.all((hand >= lo) & (hand <= hi + [0.0, 0.0, top]), axis=1)
-        deep = np.all((hand[:, :2] >= lo[:2] + wall) & (hand[:, :2] <= hi[:2] - wall), axis=1)
+        deep = np.all((hand[:, :2] >= lo[:2] + 2 * gap) & (hand[:, :2] <= hi[:2] - 2 * gap), axis=1)
         if np.any(inside & ~deep):
             return False
     return True

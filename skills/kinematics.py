@@ -174,12 +174,60 @@ def _collision_points(link_el) -> list[np.ndarray]:
 
 
 @functools.lru_cache(maxsize=16)
-def _tip_depth_cached(urdf_path: str, robot_key: int, robot) -> float | None:
+def _urdf_links(urdf_path: str) -> dict | None:
+    """The URDF's <link> elements by name (None when the file cannot be read)."""
     try:
         root = ET.parse(urdf_path).getroot()
     except (OSError, ET.ParseError):
         return None
-    links = {el.get("name"): el for el in root.findall("link")}
+    return {el.get("name"): el for el in root.findall("link")}
+
+
+def link_corners(robot, link: str) -> np.ndarray:
+    """Corner points (link frame, N x 3) of the link's box/cylinder/sphere collision shapes from the URDF (a
+    cylinder or sphere by its bounding box); empty when the link has none or the URDF cannot be read."""
+    links = _urdf_links(str(robot.urdf_path)) or {}
+    el = links.get(link)
+    pts = _collision_points(el) if el is not None else []
+    return np.array(pts, dtype=float).reshape(-1, 3)
+
+
+@functools.lru_cache(maxsize=16)
+def hand_links(robot) -> tuple[str, ...]:
+    """The links that move with the hand: those below the last arm joint (palm, fingers, wrist parts after it)."""
+    m = robot.model
+    last = m.getJointId(robot.profile.planning_groups.arm[-1])
+
+    def in_hand(j: int) -> bool:
+        while j > 0:
+            if j == last:
+                return True
+            j = m.parents[j]
+        return False
+
+    return tuple(f.name for f in m.frames if getattr(f.type, "name", str(f.type)) == "BODY" and in_hand(f.parentJoint))
+
+
+def hand_corner_points(robot, q: Mapping[str, float], links: Sequence[str] | None = None) -> np.ndarray:
+    """Base-frame corner points (N x 3) of the collision shapes of the hand's links at joints `q` (a link
+    without a shape counts by its origin); `links` narrows the set (default `hand_links`)."""
+    links = list(hand_links(robot) if links is None else links)
+    if not links:
+        return np.zeros((0, 3))
+    poses = robot.frame_poses(links, q)
+    out = []
+    for link in links:
+        t = poses[link]
+        corners = link_corners(robot, link)
+        out.append(corners @ t[:3, :3].T + t[:3, 3] if len(corners) else t[:3, 3][None, :])
+    return np.vstack(out)
+
+
+@functools.lru_cache(maxsize=16)
+def _tip_depth_cached(urdf_path: str, robot_key: int, robot) -> float | None:
+    links = _urdf_links(urdf_path)
+    if links is None:
+        return None
     prof = robot.profile
     q = robot.gripper_joint_values(None)
     grasp = robot.frame_pose(prof.grasp_frame, q)

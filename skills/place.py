@@ -32,8 +32,10 @@ from skills.placing import (
     PlacePlan,
     Spot,
     closing_yaw_map,
+    hand_extent,
     held_object,
     inside_regions,
+    palm_offset,
     plan_spot,
     rot_z,
     spots,
@@ -85,6 +87,12 @@ class Place(ActionSkill):
         side_clearance: float = Field(
             0.1, ge=0.0, description="a side-held object's hand stays this far above the region's walls (m)"
         )
+        wall_clearance: float = Field(
+            0.015, ge=0.0, description="the palm stays this far above the region's walls when `max_drop` allows (m)"
+        )
+        max_drop: float = Field(
+            0.08, ge=0.0, description="the object may be let go this high above the floor to keep the palm up (m)"
+        )
 
     ports = {
         "target": In(dict, "/task/target", "the object held"),
@@ -98,13 +106,19 @@ class Place(ActionSkill):
         target, grasp = self.read("target"), self.read("grasp")
         names = self.region_names(target)
         self._why: list[str] = []
-        held = held_object(grasp, target, float(self.body.gripper.opening()))
         odom = self.body.odometry()
         q = current_joints(self.robot, self.body)
+        held = held_object(grasp, target, float(self.body.gripper.opening()))
         plan = self.find(names, held, odom, q)
         if plan is None and prm.base_adjust > 0:
             step = self.find_with_base(names, held, odom, q)
             if step is not None:
+                lift = self.clear_for_base_move(q, odom, step.base)
+                if lift is None:
+                    raise Abort("the held object cannot be kept clear of the dishwasher for the base move it needs")
+                if lift:
+                    self.feedback_message = "lifting the hand above the dishwasher before the base moves"
+                    yield self.body.arm.follow(lift)
                 self.feedback_message = "moving the base to reach the dishwasher"
                 yield self.body.base.move_to(step.base)
                 # the same placement from where the base really stopped (the whole-body solution as the seed)
@@ -162,6 +176,45 @@ class Place(ActionSkill):
         return True
 
     # --- planning ----------------------------------------------------------------------------------------
+    def clear_for_base_move(self, q: dict, start: Pose2D, goal: Pose2D, samples: int = 12) -> list[dict] | None:
+        """Arm waypoints that keep the arm out of the dishwasher while the base drives from `start` to `goal` with
+        the arm held still: none when it already is clear, else the hand straight up to above the dishwasher's
+        boxes; None when even that is not clear (or not reachable)."""
+        every = list(dishwasher_boxes_by_name(self.arena).values())
+        poses = [
+            Pose2D(
+                start.x + (goal.x - start.x) * t,
+                start.y + (goal.y - start.y) * t,
+                start.yaw + math.remainder(goal.yaw - start.yaw, 2 * math.pi) * t,
+            )
+            for t in np.linspace(0.0, 1.0, samples)
+        ]
+
+        def clear(qq: dict) -> bool:
+            return all(arm_clear_of_boxes(self.robot, qq, pose, every) for pose in poses)
+
+        if clear(q):
+            return []
+        hand = grasp_frame_pose(self.robot, q)
+        top = max(float(hi[2]) for _, hi in every) + self.params.side_clearance
+        if hand[2, 3] >= top:
+            return None
+        try:
+            up = solve_line(
+                self.robot,
+                hand[:3, 3],
+                [hand[0, 3], hand[1, 3], top],
+                hand[:3, :3],
+                q,
+                what="lift before the base moves",
+                free_axis=hand[:3, :3].T @ UP,
+            )
+        except PlanningError:
+            return None
+        if not clear(up[-1]) or not path_clear_of_boxes(self.robot, q, up[1:], start, every):
+            return None
+        return [arm_waypoint(self.robot, w) for w in up[1:]]
+
     def transit_to(self, plan: PlacePlan) -> list[dict]:
         """Arm waypoints from where the arm is to above the spot, keeping out of the dishwasher: straight, or
         first up to the height of the pre-place point, or through the profile's ready poses."""
@@ -212,16 +265,27 @@ class Place(ActionSkill):
 
         A hand that holds the object from the side (a glass) has the arm behind it at the same height, so it
         stays `side_clearance` above the region's walls (the top of its box) and lets the object drop the rest.
+        A hand above the object lets go higher when that keeps its palm `wall_clearance` above the walls and
+        the object drops at most `max_drop`.
         """
+        prm = self.params
         floor = float(region.center[2]) - float(region.size[2]) / 2.0
-        z = floor + held.hold_depth + self.params.release_gap
+        walls = floor + float(region.size[2])
+        z = floor + held.hold_depth + prm.release_gap
         if held.side_grasp:
-            z = max(z, floor + float(region.size[2]) + self.params.side_clearance)
+            return max(z, walls + prm.side_clearance)
+        above = walls + prm.wall_clearance - self._palm
+        if z < above <= floor + held.hold_depth + prm.max_drop:
+            z = above
         return z
 
     def _spots(self, name: str, held: Held, q: dict, odom: Pose2D) -> list:
+        """Candidate spots in region `name` for the object and the part of the hand that goes down between
+        the region's walls with it."""
         prm = self.params
         region = self.arena.placing_regions[name]
+        wall_top = float(region.center[2]) + float(region.size[2]) / 2.0
+        held = held.with_hand(hand_extent(self.robot, q, wall_top - self.release_height(region, held)))
         used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).get(name, [])
         keep_out = inside_regions(self.arena.placing_regions, name)
         return spots(
@@ -257,6 +321,7 @@ class Place(ActionSkill):
     def find(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
         """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none."""
         prm = self.params
+        self._palm = palm_offset(self.robot, q)
         rot = grasp_frame_pose(self.robot, q)[:3, :3]
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
@@ -291,6 +356,7 @@ class Place(ActionSkill):
         arena map does not say where the dishwasher's door and racks stand, so forwards is not known to be free.
         """
         robot, prm = self.robot, self.params
+        self._palm = palm_offset(robot, q)
         rot_now = grasp_frame_pose(robot, q)[:3, :3]
         d = prm.base_adjust
         bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
@@ -384,8 +450,8 @@ class ApproachRegion(ActionSkill):
         planner.context = self.context
         planner._why = []
         regions = planner.region_names(target, first="")
-        held = held_object(grasp, target, float(self.body.gripper.opening()))
         q = current_joints(self.robot, self.body)
+        held = held_object(grasp, target, float(self.body.gripper.opening()))
         goal, chosen, where = self.arena.places[places[0]], None, places[0]
         for region in regions:
             for name in places:

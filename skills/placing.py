@@ -12,12 +12,22 @@ first that the arm reaches by IK (straight down from above the spot, then straig
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from robots.body import Pose2D
-from skills.kinematics import PlanningError, Unreachable, grasp_frame_pose, pose_matrix, solve_line, solve_pose
+from skills.kinematics import (
+    PlanningError,
+    Unreachable,
+    grasp_frame_pose,
+    hand_corner_points,
+    hand_links,
+    link_corners,
+    pose_matrix,
+    solve_line,
+    solve_pose,
+)
 
 UP = np.array([0.0, 0.0, 1.0])
 PAD_HALF_WIDTH = 0.02  # m: the finger pads' half extent across the closing axis (generous for all robots)
@@ -53,6 +63,37 @@ class Held:
     def corners(self) -> np.ndarray:
         c0, c1, g0, g1 = self.box
         return np.array([[c0, g0], [c1, g0], [c1, g1], [c0, g1]])
+
+    def with_hand(self, hand: tuple[float, float, float, float]) -> Held:
+        """The footprint grown to cover the hand's (`hand_extent`, same frame)."""
+        c0, c1, g0, g1 = self.box
+        box = (min(c0, hand[0]), max(c1, hand[1]), min(g0, hand[2]), max(g1, hand[3]))
+        return replace(self, box=box)
+
+
+def hand_extent(robot, q: dict, height: float) -> tuple[float, float, float, float]:
+    """(c_min, c_max, g_min, g_max) of the hand's collision shapes up to `height` above the grasp point, in the
+    hand's horizontal frame (c along the fingers' closing axis, g across it): what of the hand goes down between
+    a region's walls with the object."""
+    grasp = grasp_frame_pose(robot, q)
+    c = _unit2(grasp[:3, :3] @ np.asarray(robot.profile.grasp_closing_axis, dtype=float))
+    g = np.array([-c[1], c[0]])
+    pts = hand_corner_points(robot, q) - grasp[:3, 3]
+    pts = pts[pts[:, 2] <= height]
+    if not len(pts):
+        return (0.0, 0.0, 0.0, 0.0)
+    pc, pg = pts[:, :2] @ c, pts[:, :2] @ g
+    return (float(pc.min()), float(pc.max()), float(pg.min()), float(pg.max()))
+
+
+def palm_offset(robot, q: dict) -> float:
+    """How far above the grasp point the lowest part of the hand other than the finger pads is at `q` (m; the
+    hand keeps it while placing, turning only about the vertical); infinite when the URDF gives no shapes."""
+    pads = set(robot.profile.gripper.finger_pad_links)
+    links = [link for link in hand_links(robot) if link not in pads and len(link_corners(robot, link))]
+    if not links:
+        return math.inf
+    return float(hand_corner_points(robot, q, links)[:, 2].min() - grasp_frame_pose(robot, q)[2, 3])
 
 
 def held_object(grasp: dict, target: dict, opening: float) -> Held:
@@ -224,8 +265,8 @@ def plan_spot(
                 )
             except PlanningError:
                 retreat = []
-            if clear is not None and not all(clear(qq) for qq in retreat):
-                retreat = []
+            # not checked with `clear`: straight up is the way the hand came in (the open fingers are a little
+            # wider than the closed ones the descent was checked with), and staying down is worse
         return PlacePlan(
             region_name,
             spot,

@@ -89,8 +89,9 @@ class UpdateTarget(Skill):
     Reads `target` (the record chosen earlier) and `objects` (a newer detection). Writes `target`: the newer
     record of the same class and colour nearest to the old centroid within `max_distance` (else of the same
     colour: seen from close up, the classifier may change its mind), replacing the old one (its selection
-    `score` and `failures` are carried over). SUCCESS when found; FAILURE when the object is not seen any more
-    (with `keep_if_missing`, SUCCESS and the old target stays).
+    `score` and `failures` are carried over); a newer record that is only partly in view (`truncated`) does not
+    replace a whole one. SUCCESS when found; FAILURE when the object is not seen any more (with
+    `keep_if_missing`, SUCCESS and the old target stays).
     """
 
     class Params(SkillParams):
@@ -122,6 +123,12 @@ class UpdateTarget(Skill):
                 return Status.SUCCESS
             self.feedback_message = f"the {old['colour']} {old['class']} is not seen near where it was"
             return Status.FAILURE
+        if match.get("truncated") and not old.get("truncated"):
+            # cut by the image border or hidden in part by the robot's own arm: its class and centroid are
+            # those of the visible part, the earlier whole view is the better record
+            self.write("updated", old)
+            self.feedback_message = f"the {old['colour']} object is only partly in view; keeping the earlier detection"
+            return Status.SUCCESS
         new = dict(match)
         for k in ("score", "failures"):
             if k in old:

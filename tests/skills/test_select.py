@@ -102,3 +102,21 @@ def test_update_target_replaces_the_target_with_the_close_up_detection():
     bb_set("/perception/objects", [close[0]])
     u.tick_once()
     assert u.status == Status.FAILURE
+
+
+def test_update_target_keeps_a_whole_view_over_a_close_up_that_is_cut():
+    ctx = make_context(load_robot("justina"))
+    u = UpdateTarget("update")
+    u.setup(context=ctx)
+    old = _rec("bowl", "green", 0.9, 0.1)
+    # from close up the arm hides half the bowl: what is left looks like a glass of the same colour
+    cut = dict(_rec("glass", "green", 0.92, 0.13), truncated=True)
+    bb_set("/task/target", old)
+    bb_set("/perception/objects", [cut])
+    u.tick_once()
+    assert u.status == Status.SUCCESS
+    assert bb_get("/task/target")["class"] == "bowl" and bb_get("/task/target")["centroid"] == old["centroid"]
+    # a close-up that is whole replaces it, and a cut one replaces an earlier cut one
+    bb_set("/task/target", dict(old, truncated=True))
+    u.tick_once()
+    assert bb_get("/task/target")["class"] == "glass"
