@@ -4,10 +4,13 @@ The world counts and logs what it injected (`result["faults"] = {"counts": {kind
 object, ...}]}`, see `world/faults.py`) but cannot know what the tree concluded. This module adds, to every
 event, the verdicts the evaluation reports:
 
-- `detected` (grasp slips only): after the slip, the first verdict of the tree about the grasp was a FAILURE
-  of a skill (the grasp saw empty fingers, `verify_grasp` saw the object still on the table, ...), before any
-  `verify_grasp` SUCCESS or any `place` started. `detected_by` names that skill. A slip after which the trial
-  ended without a verdict is not detected (`detected_by` null).
+- `detected` (grasp slips only): after the slip (the event's time is when the object left the hand), the
+  first verdict of the tree about the grasp was a FAILURE of a skill (the grasp saw empty fingers,
+  `verify_grasp` saw the fingers closed or the object still on the table, the carry's `holding` guard saw the
+  hand empty, ...), before any `verify_grasp` SUCCESS or any `place` started. `detected_by` names that skill.
+  The FAILURE of a skill whose parent ignores it (`failure_is_success`, `failure_is_running`: "back off if
+  there is room") is no verdict. A slip after which the trial ended without a verdict is not detected
+  (`detected_by` null).
 - `recovered`: a fault on an object (a slip, a nudge) is recovered when that object still ended in the rack or
   basket; a fault on the whole trial (frame dropout, depth burst, lighting change, an unreachable object, a
   blocked rack) when the tree still ended with `success` (it went on to the end and left; not a failure,
@@ -28,16 +31,20 @@ HOLDING_VERDICTS = {"verify_grasp"}
 PLACING = {"place"}
 DETECTABLE = {"grasp_slip"}
 COPED = {"success"}
+# A FAILURE under one of these changes nothing in the tree: it is no verdict.
+IGNORES_FAILURE = {"failure_is_success", "failure_is_running"}
 
 
 def _skill_timeline(trace: Any) -> list[tuple[float, str, str]]:
-    """(time, skill kind, status letter) of every status change of a skill node, in order."""
+    """(time, skill kind, status letter) of every status change of a skill node, in order (see IGNORES_FAILURE)."""
+    kind_of = {str(n["id"]): str(n.get("kind", "")) for n in trace.nodes}
     kinds = {str(n["id"]): str(n.get("kind", "")) for n in trace.nodes if n.get("category", "skill") == "skill"}
+    ignored = {str(n["id"]) for n in trace.nodes if kind_of.get(str(n.get("parent"))) in IGNORES_FAILURE}
     out = []
     for rec in trace.records:
         for node, letter in (rec.get("s") or {}).items():
             kind = kinds.get(str(node))
-            if kind is not None:
+            if kind is not None and not (letter == "F" and str(node) in ignored):
                 out.append((float(rec["t"]), kind, letter))
     return out
 

@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from py_trees.common import Status
 from pydantic import Field
 
 from executive.registry import skill
-from executive.skill import In, Out
+from executive.skill import In, Out, Skill, SkillParams
 from robots.body import Pose2D
 from skills.action import Abort, ActionParams, ActionSkill, Wait
 from skills.clearance import arm_clear_of_table, arm_points, safe_transit
@@ -29,6 +30,11 @@ from skills.kinematics import (
     solve_pose,
 )
 from skills.reaching import plan_lift, plan_reach
+
+
+def closed_on_nothing(robot, opening: float, margin: float) -> bool:
+    """Whether a finger opening (m) means an empty hand: closed to within `margin` of the profile's minimum."""
+    return opening < float(robot.profile.gripper.min_opening) + margin
 
 
 def grasp_record(plan, odom, target: dict, table_height: float, opening_before: float | None) -> dict:
@@ -146,9 +152,31 @@ class Grasp(ActionSkill):
             yield Wait(self.params.settle)
         opening = float(self.body.gripper.opening())
         self.write("opening", opening)
-        empty = opening < float(self.robot.profile.gripper.min_opening) + self.params.empty_opening
+        empty = closed_on_nothing(self.robot, opening, self.params.empty_opening)
         self.feedback_message = f"closed at {opening * 1000:.0f} mm" + (" (empty)" if empty else "")
         return not (empty and self.params.fail_when_empty)
+
+
+@skill("holding")
+class Holding(Skill):
+    """A condition: is something still between the fingers? Guards a carry against an object slipping out.
+
+    Reads nothing from the blackboard; only the live finger opening (a joint state). Writes nothing. SUCCESS
+    while the fingers stand open by more than `empty_opening` above the profile's minimum (they hold
+    something, or were left open); FAILURE when they have closed on nothing. Never RUNNING: as the guard
+    beside a motion in a `parallel` (`synchronise: false`), it is asked again on every tick.
+    """
+
+    class Params(SkillParams):
+        empty_opening: float = Field(0.004, ge=0.0, description="opening above the minimum that means empty (m)")
+
+    def update(self) -> Status:
+        opening = float(self.body.gripper.opening())
+        if closed_on_nothing(self.robot, opening, self.params.empty_opening):
+            self.feedback_message = f"the hand is empty: the fingers closed to {opening * 1000:.0f} mm"
+            return Status.FAILURE
+        self.feedback_message = f"holding ({opening * 1000:.0f} mm)"
+        return Status.SUCCESS
 
 
 @skill("lift")

@@ -11,6 +11,7 @@ from executive.registry import skill
 from executive.skill import In, Out
 from skills.head import look_angles
 from skills.kinematics import current_joints
+from skills.manipulation import closed_on_nothing
 from skills.perceive import LooksAtTable, PerceptionParams
 
 
@@ -42,10 +43,11 @@ class VerifyGrasp(LooksAtTable):
     """Look at where the target was: FAILURE if it is still there (the grasp failed), SUCCESS otherwise.
 
     Reads `target` (the record of the object before the grasp) and, with `use_gripper`, `opening` (the finger
-    opening after closing; the live reading when the key is absent). Writes `objects` (what it saw). RUNNING
-    while the head turns and the frame is taken; SUCCESS when no detection of the same class and colour is
-    within `distance` of the old centroid nor has its centroid inside the old box (each rule can be switched
-    off) and, with `use_gripper`, the fingers did not close on nothing; FAILURE otherwise, or on `timeout`.
+    opening after closing, when set) and the live finger opening (a joint state), so that an object that slipped
+    out after the grasp is noticed too. Writes `objects` (what it saw). RUNNING while the head turns and the
+    frame is taken; SUCCESS when no detection of the same class and colour is within `distance` of the old
+    centroid nor has its centroid inside the old box (each rule can be switched off) and, with `use_gripper`,
+    neither opening says the fingers closed on nothing; FAILURE otherwise, or on `timeout`.
     """
 
     class Params(PerceptionParams):
@@ -69,9 +71,10 @@ class VerifyGrasp(LooksAtTable):
         prm = self.params
         old = self.read("target")
         if prm.use_gripper:
-            opening = self.read("opening", None)
-            opening = float(self.body.gripper.opening()) if opening is None else float(opening)
-            if opening < float(self.robot.profile.gripper.min_opening) + prm.empty_opening:
+            closed = self.read("opening", None)
+            live = float(self.body.gripper.opening())
+            opening = live if closed is None else min(float(closed), live)
+            if closed_on_nothing(self.robot, opening, prm.empty_opening):
                 self.feedback_message = f"the fingers closed on nothing ({opening * 1000:.0f} mm)"
                 return False
         if prm.look:

@@ -5,7 +5,10 @@ path or a `FaultsSpec`), which then replaces the scenario's. Each fault is drawn
 generator, so a seed reproduces it. `FaultInjector.counts` says how many of each were injected, for the report.
 
 - `grasp_slip`: probability per object class that a grasp that holds slips out of the hand after closing
-  (`SimBody` asks `should_slip(object_id)` when the assisted grasp attaches);
+  (`SimBody` asks `should_slip(object_id)` when the assisted grasp attaches, and calls
+  `slipped(object_id, during)` when the object really leaves the hand, as the fingers close or later in the
+  carry: the event carries that time; a planned slip that never happens, because the hand opened or the trial
+  ended first, is not counted);
 - `frame_dropout`: probability that a camera capture delivers no frame (`capture()` returns None);
 - `depth_burst`: probability per frame of a burst of heavy depth noise (sigma, on a fraction of the pixels);
 - `lighting_change`: at a sim time, the lamp changes (intensity, ambient, colour temperature);
@@ -133,12 +136,13 @@ class FaultInjector:
     # -- hooks called by the body and the sensor -----------------------------------------------------------
 
     def should_slip(self, object_id: int) -> bool:
-        """Whether a grasp of `object_id` that holds should slip out now (asked once per grasp)."""
+        """Whether a grasp of `object_id` that holds is to slip out (asked once per grasp; counts nothing)."""
         prob = self.spec.grasp_slip.get(self.object_class.get(object_id, ""), 0.0)
-        if prob > 0 and self.rng.random() < prob:
-            self._count("grasp_slip", object=self._name(object_id))
-            return True
-        return False
+        return bool(prob > 0 and self.rng.random() < prob)
+
+    def slipped(self, object_id: int, during: str) -> None:
+        """A slip decided by `should_slip` happened now: the object left the hand (`during`: closing or carry)."""
+        self._count("grasp_slip", object=self._name(object_id), during=during)
 
     def frame_dropped(self, rng: np.random.Generator) -> bool:
         """Whether this camera frame is dropped."""

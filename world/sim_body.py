@@ -494,7 +494,8 @@ class SimBody:
       rng: numpy Generator for the faults (seeded by the world).
       faults: None, or the world's fault injector (`world.faults.FaultInjector`): `should_slip(object_id)` is
         asked once per grasp that holds; a slip then happens at once (the object never holds) or at a random
-        moment 0.5-3 s into the carry, half of the time each.
+        moment 0.5-3 s into the carry, half of the time each, and `slipped(object_id, during)` reports it
+        when it happens (a carry slip is dropped when the hand opens or loses the object first).
       ignore_grasp: further bodies that can never be grasped (the floor).
       collision_margin: the clearance (m) at which a base motion closing in on an obstacle stops (half of it
         for arm and head links and a held object).
@@ -772,9 +773,11 @@ class SimBody:
             self._log("missed", None, check.reason)
             return check
         obj = check.object_id
+        self._slip_at = None  # a slip planned for an earlier grasp that was lost does not carry over
         if self.faults is not None and self.faults.should_slip(obj):
             if self.rng.random() < 0.5:
                 self._log("slipped", obj, "fault: the grasp slipped as it closed")
+                self.faults.slipped(obj, "closing")
                 self._slip(obj)
                 return GraspCheck(False, None, "the object slipped out of the fingers")
             self._slip_at = self.time() + float(self.rng.uniform(0.5, 3.0))
@@ -790,6 +793,7 @@ class SimBody:
             self._grasp.release()
             self._slip_at = None
             self._log("slipped", obj, "fault: the object slipped during the carry")
+            self.faults.slipped(obj, "carry")
             self._slip(obj)
             return
         if self._grasp.drift() > MAX_DRIFT:

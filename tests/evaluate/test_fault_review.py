@@ -74,6 +74,30 @@ def test_the_first_verdict_after_the_slip_counts():
     assert slip_verdict(timeline, 12.5) == (True, "place")
 
 
+def test_a_failure_the_tree_ignores_is_no_verdict(tmp_path):
+    nodes = [
+        *NODES,
+        {"id": 4, "name": "Back off if there is room", "kind": "failure_is_success", "category": "decorator",
+         "parent": 0},
+        {"id": 5, "name": "Back off", "kind": "move_base", "category": "skill", "parent": 4},
+        {"id": 6, "name": "Still holding it", "kind": "holding", "category": "skill", "parent": 0},
+    ]  # fmt: skip
+    header = {"type": "header", "format": FORMAT, "version": VERSION, "tree": "t", "nodes": nodes,
+              "control_rate": 10, "meta": {}}  # fmt: skip
+    records = [
+        {"tick": 100, "t": 10.0, "s": {"5": "F", "4": "S"}},  # slipped at 9.9; the back-off found no room
+        {"tick": 120, "t": 12.0, "s": {"2": "S"}},  # verification missed it
+        {"tick": 200, "t": 20.0, "s": {"6": "F"}},  # slipped at 19.5 in the carry: the guard saw it
+    ]
+    path = tmp_path / "trace.jsonl"
+    path.write_text("".join(json.dumps(x) + "\n" for x in [header, *records]))
+    result = {"faults": {"counts": {"grasp_slip": 2}, "events": [
+        {"time": 9.9, "fault": "grasp_slip", "object": "dish_0"},
+        {"time": 19.5, "fault": "grasp_slip", "object": "dish_0"}]}}  # fmt: skip
+    events = review_faults(result, read_trace(path))["events"]
+    assert [(e["detected"], e["detected_by"]) for e in events] == [(False, None), (True, "holding")]
+
+
 def test_review_trial_reads_the_trace_beside_the_result(tmp_path):
     _write_trace(tmp_path / "trace.jsonl")
     reviewed = review_trial(RESULT, tmp_path)

@@ -8,15 +8,16 @@ import numpy as np
 import pytest
 from py_trees.common import Status
 
+from executive.loader import build_tree, load_tree_text
 from robots import load_robot
 from robots.body import ArenaMap, Pose2D, Region
 from skills.approach import ApproachBase
 from skills.kinematics import grasp_frame_pose, pose_matrix
-from skills.manipulation import Grasp, Lift, Reach
+from skills.manipulation import Grasp, Holding, Lift, Reach
 from skills.place import ApproachRegion, Place
 from skills.placing import Held, spots
 from skills.tabletop import distance_outside_table, to_record
-from tests.skills.fakes import bb_get, bb_set, make_context, make_info, tick_until_done
+from tests.skills.fakes import bb_get, bb_set, make_context, make_info, setup_all, tick_until_done
 
 TABLE = 0.72
 
@@ -107,6 +108,54 @@ def test_an_empty_close_fails_the_grasp_when_asked():
     assert tick_until_done(g, ctx) == Status.FAILURE
 
 
+def test_holding_fails_once_the_fingers_have_closed_on_nothing():
+    robot = load_robot("hsr")
+    ctx = make_context(robot)
+    guard = Holding("holding")
+    guard.setup(context=ctx)
+    ctx.body.width = 0.012  # a fork between the fingers
+    guard.tick_once()
+    assert guard.status == Status.SUCCESS
+    ctx.body.width = robot.profile.gripper.min_opening + 0.001  # it slipped out: the fingers closed
+    guard.tick_once()
+    assert guard.status == Status.FAILURE and "empty" in guard.feedback_message
+
+
+GUARDED_DRIVE = """
+name: guarded_drive
+imports: [skills]
+root:
+  parallel:
+    policy: success_on_selected
+    selected: [Drive]
+    synchronise: false
+    children:
+      - holding: {}
+      - move_base: {name: Drive, dx: 1.0}
+"""
+
+
+@pytest.mark.parametrize("slips", [False, True])
+def test_a_guarded_drive_stops_when_the_object_slips_out(slips):
+    robot = load_robot("hsr")
+    ctx = make_context(robot, auto_ticks=None)  # the drive runs until the test ends it
+    ctx.body.width = 0.03
+    tree = build_tree(load_tree_text(GUARDED_DRIVE))
+    setup_all(tree.root, ctx)
+    for _ in range(3):
+        tree.root.tick_once()
+    assert tree.root.status == Status.RUNNING
+    drive = ctx.body.of_kind("base")[0]
+    if slips:
+        ctx.body.width = robot.profile.gripper.min_opening
+    else:
+        drive.succeed()
+    tree.root.tick_once()
+    assert tree.root.status == (Status.FAILURE if slips else Status.SUCCESS)
+    assert drive.cancelled == slips  # a slip halts the drive; the robot stays still
+    assert len(ctx.body.of_kind("base")) == 1
+
+
 def test_halting_reach_cancels_the_arm_motion():
     robot, ctx, _ = _at_reach_pose("hsr")
     ctx.body.auto_ticks = None  # motions run until the test ends them
@@ -172,7 +221,13 @@ def test_place_uses_the_first_reachable_preferred_region_and_releases_low(robot_
     assert placement["region"] == "upper_rack"  # the lower rack is out of reach from here
     region = ctx.arena.placing_regions["upper_rack"]
     floor = region.center[2] - region.size[2] / 2
-    assert placement["spot"][2] == pytest.approx(floor + 0.04 + p.params.release_gap)
+    # low: the bowl's bottom `release_gap` above the floor, or higher by what keeps the palm over the walls,
+    # within `max_drop`
+    bottom = placement["spot"][2] - 0.04 - floor
+    assert p.params.release_gap - 1e-9 <= bottom <= p.params.max_drop + 1e-9
+    if bottom > p.params.release_gap + 1e-9:
+        walls = floor + region.size[2]
+        assert placement["spot"][2] + p._palm == pytest.approx(walls + p.params.wall_clearance)
     kinds = [m.kind for m in ctx.body.motions]
     # HSR's arm cannot move the hand sideways when it points down: it steps the base first (whole-body IK)
     expected = (["base"] if robot_name == "hsr" else []) + ["arm", "arm", "gripper", "arm"]

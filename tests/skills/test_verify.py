@@ -84,6 +84,23 @@ def test_fingers_closed_on_nothing_fail_without_looking_unless_switched_off():
     assert status == Status.SUCCESS
 
 
+def test_an_object_that_slipped_out_after_the_grasp_is_noticed_from_the_live_opening():
+    robot = load_robot("hsr")
+    gone = ScriptedPerception([[]])  # the camera would not see it on the table (it fell elsewhere)
+    ctx = make_context(robot, perception=gone)
+    ctx.body.width = robot.profile.gripper.min_opening + 0.001  # closed since; 30 mm when the grasp closed
+    v = VerifyGrasp("verify")
+    v.setup(context=ctx)
+    bb_set("/task/target", OLD)
+    bb_set("/task/grasp_opening", 0.03)
+    assert tick_until_done(v, ctx) == Status.FAILURE and "nothing" in v.feedback_message
+    assert gone.calls == 0
+    ctx.body.width = 0.03  # still held: the camera decides
+    v = VerifyGrasp("verify")
+    v.setup(context=ctx)
+    assert tick_until_done(v, ctx) == Status.SUCCESS and gone.calls == 1
+
+
 def test_dropped_frames_are_waited_out():
     gone = ScriptedPerception([[]])
     robot = load_robot("hsr")

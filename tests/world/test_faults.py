@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pybullet as p
@@ -44,11 +45,24 @@ def test_faults_file_errors_have_line_numbers(tmp_path):
     assert load_faults(path) == FaultsSpec(frame_dropout=0.1)
 
 
-def test_grasp_slip_is_per_class_and_counted():
+def test_grasp_slip_is_per_class_and_counted_when_the_object_leaves_the_hand():
     inj = FaultInjector(FaultsSpec(grasp_slip={"cutlery": 1.0, "dish": 0.0}), np.random.default_rng(0))
-    inj.object_class = {5: "cutlery", 6: "dish"}
+    world = SimpleNamespace(
+        time=10.0,
+        objects=[
+            SimpleNamespace(body_id=5, id="fork_blue", object_class="cutlery"),
+            SimpleNamespace(body_id=6, id="plate_red", object_class="dish"),
+        ],
+    )
+    inj.attach(world)
     assert inj.should_slip(5) and not inj.should_slip(6) and not inj.should_slip(99)
-    assert inj.counts == {"grasp_slip": 1}
+    assert inj.report() == {"counts": {}, "events": []}, "deciding a slip injects nothing yet"
+    world.time = 12.25  # the body reports the slip when it happens, later in the carry
+    inj.slipped(5, "carry")
+    assert inj.report() == {
+        "counts": {"grasp_slip": 1},
+        "events": [{"time": 12.25, "fault": "grasp_slip", "object": "fork_blue", "during": "carry"}],
+    }
 
 
 def test_lighting_change_at_a_sim_time():
