@@ -37,7 +37,9 @@ class GraspGeometry(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     glass_height_fraction: float = Field(0.65, gt=0, lt=1, description="glass grasp height, fraction of its height")
-    glass_min_height: float = Field(0.04, ge=0, description="lowest glass grasp height above the table, m")
+    glass_min_height: float = Field(
+        0.06, ge=0, description="lowest glass grasp height above the table, m (a clear glass shows little depth)"
+    )
     glass_max_height: float = Field(0.09, gt=0, description="highest glass grasp height above the table, m")
     glass_depth_offset: float = Field(
         0.0,

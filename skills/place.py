@@ -43,6 +43,7 @@ from skills.placing import (
 
 UP = np.array([0.0, 0.0, 1.0])
 PLACEMENTS_KEY = "placements"
+DEFAULT_SPACING = {"tableware": 0.1, "cutlery": 0.04}  # m; cutlery lies close together in a basket
 DEFAULT_PREFERENCES = {"tableware": ["lower_rack", "rack", "upper_rack", "tray"], "cutlery": ["basket", "tray"]}
 
 
@@ -71,7 +72,10 @@ class Place(ActionSkill):
         approach_height: float = Field(0.15, gt=0.0, description="pre-place point this far above the release")
         retreat_height: float = Field(0.15, ge=0.0, description="hand back up this far after releasing")
         speed_scale: float = Field(0.3, gt=0.0, le=1.0, description="speed of the descent")
-        spacing: float = Field(0.1, gt=0.0, description="objects in one region are spread this far apart (m)")
+        spacing: dict[str, float] = Field(
+            default_factory=lambda: dict(DEFAULT_SPACING),
+            description="objects in one region are spread this far apart (m), per kind (tableware, cutlery)",
+        )
         margin: float = Field(0.01, ge=0.0, description="object and fingers keep this far from the region's sides (m)")
         step: float = Field(0.015, gt=0.0, description="grid step of the candidate spots (m)")
         max_spots: int = Field(40, ge=1, description="candidate spots checked by IK per region")
@@ -165,7 +169,7 @@ class Place(ActionSkill):
         if prm.settle > 0:
             yield Wait(prm.settle)
         used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).setdefault(plan.region, [])
-        used.append([float(v) for v in plan.spot.centre])
+        used.append([*(float(v) for v in plan.spot.centre[:2]), held.radius])
         self.write(
             "placement",
             {"region": plan.region, "spot": plan.release.tolist(), "centre": [float(v) for v in plan.spot.centre]},
@@ -296,7 +300,7 @@ class Place(ActionSkill):
             (odom.x, odom.y),
             prm.margin,
             prm.step,
-            prm.spacing,
+            prm.spacing.get(held.kind, DEFAULT_SPACING[held.kind]),
             keep_out=keep_out,
         )
 
@@ -418,7 +422,7 @@ class ApproachRegion(ActionSkill):
         )
         release_gap: float = Field(0.03, ge=0.0, description="as in place")
         approach_height: float = Field(0.15, gt=0.0, description="as in place")
-        spacing: float = Field(0.1, gt=0.0, description="as in place")
+        spacing: dict[str, float] = Field(default_factory=lambda: dict(DEFAULT_SPACING), description="as in place")
         margin: float = Field(0.01, ge=0.0, description="as in place")
         base_adjust: bool = Field(True, description="also count regions reachable after place's small base move")
 

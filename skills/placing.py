@@ -4,9 +4,10 @@ The held object and the fingers around it are described in the hand's horizontal
 closing axis (projected on the floor) and `g` = up x c, both relative to the grasp point. A placement is a
 position of the grasp point over the region and a turn of the hand about the vertical; it is valid when the
 whole footprint (object and fingers) lies inside the region, a `margin` from its sides, so nothing is lowered
-onto a rack's wall. Valid placements are ranked: the object's centre as far as possible from earlier
-placements in that region, up to `spacing` (spread them out), then near the robot, then little turning; the
-first that the arm reaches by IK (straight down from above the spot, then straight back up) is the plan.
+onto a rack's wall, and a dish, bowl or glass does not overlap one placed before (`used` entries [x, y,
+radius]). Valid placements are ranked: the object's centre as far as possible from earlier placements in that
+region, up to `spacing` (spread them out), then near the robot, then little turning; the first that the arm
+reaches by IK (straight down from above the spot, then straight back up) is the plan.
 """
 
 from __future__ import annotations
@@ -52,13 +53,16 @@ class Held:
     """The held object and the fingers, in the hand's horizontal frame (metres from the grasp point).
 
     `box` = (c_min, c_max, g_min, g_max) of object and fingers together; `centre` = (c, g) of the object's
-    centre; `hold_depth` how far the object reaches below the grasp point; `side_grasp` for a glass.
+    centre; `hold_depth` how far the object reaches below the grasp point; `side_grasp` for a glass; `kind`
+    tableware or cutlery.
     """
 
     box: tuple[float, float, float, float]
     centre: tuple[float, float]
     hold_depth: float
     side_grasp: bool
+    kind: str = "tableware"
+    radius: float = 0.0  # the object's horizontal radius (tableware; 0 for cutlery)
 
     def corners(self) -> np.ndarray:
         c0, c1, g0, g1 = self.box
@@ -116,7 +120,9 @@ def held_object(grasp: dict, target: dict, opening: float) -> Held:
         ec = eg = float(target.get("radius", 0.05))
     fc = 0.5 * max(float(opening), 0.0) + PAD_THICKNESS
     box = (min(oc - ec, -fc), max(oc + ec, fc), min(og - eg, -PAD_HALF_WIDTH), max(og + eg, PAD_HALF_WIDTH))
-    return Held(box, (oc, og), float(grasp.get("hold_depth", 0.05)), bool(grasp.get("side_grasp", False)))
+    kind = "cutlery" if target.get("class") == "cutlery" else "tableware"
+    radius = 0.0 if kind == "cutlery" else ec
+    return Held(box, (oc, og), float(grasp.get("hold_depth", 0.05)), bool(grasp.get("side_grasp", False)), kind, radius)
 
 
 @dataclass
@@ -188,7 +194,9 @@ def spots(
             ok &= apart
         for p in grid[ok]:
             obj = p + rot @ centre
-            free = min((math.dist(obj, u) for u in used), default=math.inf)
+            if held.radius > 0 and any(len(u) > 2 and math.dist(obj, u[:2]) < u[2] + held.radius for u in used):
+                continue  # it would lie on a dish or bowl placed before
+            free = min((math.dist(obj, u[:2]) for u in used), default=math.inf)
             # spread out first (in steps of a quarter spacing, up to one spacing), then near the robot
             key = (-math.floor(4.0 * min(free, spacing) / spacing), round(math.dist(p, robot_xy), 2), abs(turn))
             out.append((key, Spot(p.copy(), float(turn), obj)))

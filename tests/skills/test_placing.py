@@ -1,0 +1,34 @@
+"""Placing footprints: tableware is not put down on tableware placed before."""
+
+from __future__ import annotations
+
+import math
+
+from robots.body import Region
+from skills.placing import held_object, spots
+
+
+def _held(cls: str, radius: float):
+    grasp = {"closing": [0.0, 1.0, 0.0], "position": [0.0, 0.0, 0.9], "hold_depth": 0.04}
+    return held_object(grasp, {"class": cls, "centroid": [0.0, radius - 0.01, 0.9], "radius": radius}, 0.01)
+
+
+def test_a_bowl_is_not_put_on_a_plate_placed_before_but_cutlery_may_lie_close():
+    tray = Region(center=(0.5, 0.0, 0.9), size=(0.4, 0.3, 0.05))
+    bowl = _held("bowl", 0.08)
+    assert bowl.kind == "tableware" and bowl.radius == 0.08
+    plate = [0.38, 0.0, 0.1]
+    free = spots(tray, bowl, 0.0, [], (0.0, 0.0))
+    after = spots(tray, bowl, 0.0, [plate], (0.0, 0.0))
+    assert after and len(after) < len(free)
+    assert all(math.dist(s.centre, plate[:2]) >= plate[2] + bowl.radius - 1e-9 for s in after)
+    assert any(math.dist(s.centre, plate[:2]) < plate[2] + bowl.radius for s in free)
+    # no room left beside a plate that fills the tray
+    assert not spots(tray, bowl, 0.0, [[0.5, 0.0, 0.2]], (0.0, 0.0))
+    fork = held_object(
+        {"closing": [0.0, 1.0, 0.0], "position": [0.0, 0.0, 0.9], "hold_depth": 0.03},
+        {"class": "cutlery", "centroid": [0.0, 0.0, 0.9], "length": 0.18, "width": 0.02, "axis": [1.0, 0.0]},
+        0.01,
+    )
+    assert fork.kind == "cutlery" and fork.radius == 0.0
+    assert len(spots(tray, fork, 0.0, [[0.5, 0.0, 0.0]], (0.0, 0.0))) == len(spots(tray, fork, 0.0, [], (0.0, 0.0)))
