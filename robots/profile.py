@@ -81,6 +81,9 @@ class CameraSpec(_Strict):
     far: float = Field(gt=0, description="render clip plane, m")
     depth_range: tuple[float, float] | None = Field(None, description="valid depth readings [min, max], m")
     rate: float = Field(30.0, gt=0, description="frames per second")
+    perception_model: str = Field(
+        "synthetic", description="the perception model trained for this camera (a skills/perception/models name)"
+    )
 
     @model_validator(mode="after")
     def _planes(self) -> CameraSpec:

@@ -149,7 +149,11 @@ class PerceptionParams(ActionParams):
     """Parameters shared by the skills that look at the table."""
 
     timeout: float = Field(10.0, ge=0.0, description="sim seconds before giving up (e.g. no frames)")
-    model: str = Field("synthetic", description="perception model: a name in skills/perception/models or a path")
+    model: str | None = Field(
+        None,
+        description="perception model: a name in skills/perception/models or a path (default: the one the "
+        "robot profile names for its camera)",
+    )
     settle: float = Field(0.1, ge=0.0, description="sim seconds to wait before taking the frame")
     table_margin: float = Field(0.03, description="keep detections whose centroid is this far past the table edge")
     min_confidence: float = Field(0.0, ge=0.0, le=1.0, description="drop detections below this confidence")
@@ -162,6 +166,10 @@ class LooksAtTable(ActionSkill):
     """Shared steps of perceiving: take a frame (waiting out dropped frames), detect, convert, save."""
 
     Params = PerceptionParams
+
+    def model_name(self) -> str:
+        """The perception model to use: the `model` parameter, else the robot camera's (its profile)."""
+        return self.params.model or str(self.robot.profile.camera.perception_model)
 
     def take_frame(self) -> Generator[Any, Any, Any]:
         """Yield until the camera delivers a frame; returns (frame, odometry at capture)."""
@@ -194,7 +202,7 @@ class LooksAtTable(ActionSkill):
 
     def detect(self, frame, odom) -> tuple[list, list[dict]]:
         """(all detections, map-frame records of those on the table), each record with its `truncated` flag."""
-        perception = load_perception(self.context.shared, self.params.model, float(self.arena.table_height))
+        perception = load_perception(self.context.shared, self.model_name(), float(self.arena.table_height))
         mask = self.own_body(frame)
         try:
             found = list(perception.detect(frame) if mask is None else perception.detect(frame, ignore_mask=mask))
@@ -213,7 +221,7 @@ class LooksAtTable(ActionSkill):
     def annotated(self, frame, found: list) -> np.ndarray:
         """The frame with its detections drawn (the bare image if drawing fails: it must never fail a skill)."""
         try:
-            perception = load_perception(self.context.shared, self.params.model, float(self.arena.table_height))
+            perception = load_perception(self.context.shared, self.model_name(), float(self.arena.table_height))
             return annotate(perception, frame, found)
         except Exception:
             return frame.rgb

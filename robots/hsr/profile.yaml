@@ -37,6 +37,7 @@ camera:
   far: 10.0
   depth_range: [0.5, 9.2]           # point-cloud cutoff of the simulated sensor
   rate: 30.0
+  perception_model: pgdc2018         # colours of the 2018 tableware, clear glass included (see docs/perception-eval.md)
 
 head:
   pan_joint: head_pan_joint

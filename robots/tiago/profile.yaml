@@ -35,6 +35,7 @@ camera:
   far: 10.0
   depth_range: [0.45, 8.0]
   rate: 30.0
+  perception_model: pgdc2018         # colours of the 2018 tableware, clear glass included (see docs/perception-eval.md)
 
 head:
   pan_joint: head_1_joint

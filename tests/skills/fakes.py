@@ -233,7 +233,9 @@ def make_context(
     body = FakeBody(robot, clock, pose, auto_ticks)
     ctx = SkillContext(body=body, clock=clock, robot=robot, arena=arena or make_arena())
     if perception is not None:
-        ctx.shared["perception_models"] = {"synthetic": perception}
+        ctx.shared["perception_models"] = dict.fromkeys(
+            {"synthetic", ctx.robot.profile.camera.perception_model}, perception
+        )
     return ctx
 
 

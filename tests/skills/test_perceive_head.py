@@ -142,7 +142,9 @@ def test_the_robot_is_masked_when_the_frame_comes_from_its_own_kinematics():
     robot = load_robot("hsr")
     perception = MaskAwarePerception([[]])
     ctx = make_context(robot)
-    ctx.shared["perception_models"] = {"synthetic": perception}
+    ctx.shared["perception_models"] = dict.fromkeys(
+        {"synthetic", ctx.robot.profile.camera.perception_model}, perception
+    )
     body = ctx.body
     body.joints.update({"arm_lift_joint": 0.1, "arm_flex_joint": -0.8, "wrist_flex_joint": -0.7})
     hand = robot.frame_pose("hand_palm_link", body.joints)[:3, 3]
