@@ -4,7 +4,7 @@ Skills reach it as `self.context.artifacts`:
 
     self.context.artifacts.save_image("perception", annotated_rgb, caption="3 objects: dish, cup, fork")
 
-Images are written as PNG under the store's folder with an `index.jsonl` (one line per image: file, tag,
+Images are written as JPEG under the store's folder with an `index.jsonl` (one line per image: file, tag,
 caption, sim time, step), which `report.html` reads. Without a folder (`ArtifactStore(None)`, as in tests) the
 images stay in memory. Saving never raises into a skill: a bad image is counted in `errors` and skipped. The
 number of images per tag is capped (`max_per_tag`) so a long run cannot fill the disk.
@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 INDEX = "index.jsonl"
+JPEG_QUALITY = 90  # annotated frames for people: small and quick to write
 
 
 @dataclass(frozen=True)
@@ -82,12 +83,13 @@ class ArtifactStore:
         path = None
         rel = ""
         if self.folder is not None:
-            rel = f"{step:04d}_{tag}.png"
+            rel = f"{step:04d}_{tag}.jpg"
             path = self.folder / rel
             try:
                 import imageio.v3 as iio
 
-                iio.imwrite(path, arr)
+                # JPEG: ~50x faster to encode than PNG for noisy camera frames, and a tenth of the size
+                iio.imwrite(path, arr[..., :3] if arr.ndim == 3 else arr, quality=JPEG_QUALITY)
             except Exception as exc:
                 self.errors.append(f"{tag}: cannot write {path}: {exc}")
                 return None

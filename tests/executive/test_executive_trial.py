@@ -72,7 +72,7 @@ def test_a_successful_trial_writes_every_file(tree, tmp_path):
     assert (out / "timeline.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "✔ success" in (out / "tree.txt").read_text()
     html = (out / "report.html").read_text()
-    assert "src='timeline.png'" in html and "src='artifacts/0000_camera.png'" in html and "a red square" in html
+    assert "src='timeline.png'" in html and "src='artifacts/0000_camera.jpg'" in html and "a red square" in html
     assert "dish_1" in html and "http" not in html.replace("https://errors", "")
 
 
