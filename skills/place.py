@@ -332,7 +332,10 @@ class Place(ActionSkill):
             candidates = self._spots(name, held, q, odom)
             if not candidates:
                 c0, c1, g0, g1 = held.box
-                self._why.append(f"{name}: the object and fingers ({c1 - c0:.2f} x {g1 - g0:.2f} m) do not fit")
+                self._why.append(
+                    f"{name}: no free spot for the object and fingers ({c1 - c0:.2f} x {g1 - g0:.2f} m, hand "
+                    "not counted)"
+                )
             for spot in candidates[: prm.max_spots]:
                 try:
                     return plan_spot(

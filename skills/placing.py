@@ -4,10 +4,11 @@ The held object and the fingers around it are described in the hand's horizontal
 closing axis (projected on the floor) and `g` = up x c, both relative to the grasp point. A placement is a
 position of the grasp point over the region and a turn of the hand about the vertical; it is valid when the
 whole footprint (object and fingers) lies inside the region, a `margin` from its sides, so nothing is lowered
-onto a rack's wall, and a dish, bowl or glass does not overlap one placed before (`used` entries [x, y,
-radius]). Valid placements are ranked: the object's centre as far as possible from earlier placements in that
-region, up to `spacing` (spread them out), then near the robot, then little turning; the first that the arm
-reaches by IK (straight down from above the spot, then straight back up) is the plan.
+onto a rack's wall, and, in a shallow region (a tray), a dish, bowl or glass does not overlap one placed before
+(`used` entries [x, y, radius]). Valid placements are ranked: the object's centre as far as possible from
+earlier placements in that region, up to `spacing` (spread them out), then near the robot, then little
+turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
+the plan.
 """
 
 from __future__ import annotations
@@ -33,6 +34,9 @@ from skills.kinematics import (
 UP = np.array([0.0, 0.0, 1.0])
 PAD_HALF_WIDTH = 0.02  # m: the finger pads' half extent across the closing axis (generous for all robots)
 PAD_THICKNESS = 0.015  # m: how far a pad reaches beyond the opening
+STACK_DEPTH = (
+    0.1  # m: a region at least this deep holds a dish on a bowl; in a shallower one tableware must not overlap
+)
 RELEASE_RESTARTS = 2  # random IK restarts per release pose: many spots are tried, most unreachable ones fail fast
 
 
@@ -162,6 +166,7 @@ def spots(
     if hx <= 0 or hy <= 0:
         return []
     out: list[tuple[tuple, Spot]] = []
+    shallow = held.radius > 0 and float(region.size[2]) < STACK_DEPTH
     corners = held.corners()
     centre = np.asarray(held.centre)
     for turn in turns:
@@ -194,8 +199,8 @@ def spots(
             ok &= apart
         for p in grid[ok]:
             obj = p + rot @ centre
-            if held.radius > 0 and any(len(u) > 2 and math.dist(obj, u[:2]) < u[2] + held.radius for u in used):
-                continue  # it would lie on a dish or bowl placed before
+            if shallow and any(len(u) > 2 and math.dist(obj, u[:2]) < u[2] + held.radius for u in used):
+                continue  # it would lie on a dish or bowl placed before, above the region's top
             free = min((math.dist(obj, u[:2]) for u in used), default=math.inf)
             # spread out first (in steps of a quarter spacing, up to one spacing), then near the robot
             key = (-math.floor(4.0 * min(free, spacing) / spacing), round(math.dist(p, robot_xy), 2), abs(turn))

@@ -1,4 +1,4 @@
-"""Placing footprints: tableware is not put down on tableware placed before."""
+"""Placing footprints: in a shallow region, tableware is not put down on tableware placed before."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ def _held(cls: str, radius: float):
     return held_object(grasp, {"class": cls, "centroid": [0.0, radius - 0.01, 0.9], "radius": radius}, 0.01)
 
 
-def test_a_bowl_is_not_put_on_a_plate_placed_before_but_cutlery_may_lie_close():
+def test_a_bowl_is_not_put_on_a_plate_in_a_tray_but_may_be_in_a_rack_and_cutlery_may_lie_close():
     tray = Region(center=(0.5, 0.0, 0.9), size=(0.4, 0.3, 0.05))
+    rack = Region(center=(0.5, 0.0, 0.3), size=(0.4, 0.3, 0.12))
     bowl = _held("bowl", 0.08)
     assert bowl.kind == "tableware" and bowl.radius == 0.08
     plate = [0.38, 0.0, 0.1]
@@ -23,8 +24,9 @@ def test_a_bowl_is_not_put_on_a_plate_placed_before_but_cutlery_may_lie_close():
     assert after and len(after) < len(free)
     assert all(math.dist(s.centre, plate[:2]) >= plate[2] + bowl.radius - 1e-9 for s in after)
     assert any(math.dist(s.centre, plate[:2]) < plate[2] + bowl.radius for s in free)
-    # no room left beside a plate that fills the tray
+    # no room left beside a plate that fills the tray; a rack is deep enough to hold the bowl on the plate
     assert not spots(tray, bowl, 0.0, [[0.5, 0.0, 0.2]], (0.0, 0.0))
+    assert len(spots(rack, bowl, 0.0, [[0.5, 0.0, 0.2]], (0.0, 0.0))) == len(spots(rack, bowl, 0.0, [], (0.0, 0.0)))
     fork = held_object(
         {"closing": [0.0, 1.0, 0.0], "position": [0.0, 0.0, 0.9], "hold_depth": 0.03},
         {"class": "cutlery", "centroid": [0.0, 0.0, 0.9], "length": 0.18, "width": 0.02, "axis": [1.0, 0.0]},
