@@ -27,6 +27,10 @@ root:
                       name: Clear one object
                       children:
                         - navigate_to: {name: Back to the table, place: table}
+                        - failure_is_success:
+                            name: Step back to see the near edge
+                            child:
+                              move_base: {name: Step back to look, dx: -0.2}
                         - perceive_table:
                             name: Look along the table
                             objects: /perception/objects
