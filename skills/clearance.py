@@ -189,7 +189,7 @@ def arm_clear_of_boxes(
     boxes,
     hand_boxes=(),
     gap: float = 0.01,
-    top: float = 0.08,
+    top: float = 0.01,
 ) -> bool:
     """Whether the arm keeps out of `boxes` (as `dishwasher_boxes_by_name` gives them, grown by `GROW`) at `q`.
 
