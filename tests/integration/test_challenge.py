@@ -2,8 +2,9 @@
 
 Each trial ticks `trees/dishwasher_challenge.yaml` against the pybullet world with the shipped perception model:
 camera perception, whole-body approach, IK reach, assisted grasp, visual verification and placing, scored by the
-referee. The bars are below the issue's target (4 of 5) and record what the tree achieves today; the test fails
-on a crash, on fewer objects placed than the bar, or on a major arm-table collision where the robot had none.
+referee. The seeds are fixed regression cases (HSR and TIAGo place 4 of 5 objects or more there, Justina 3: the
+rate over many seeds is in the evaluation, docs/evaluation.md); the test fails on a crash, on fewer objects
+placed than the bar, or on a major arm-table collision.
 """
 
 from __future__ import annotations
@@ -14,18 +15,18 @@ import pytest
 
 TREE = Path(__file__).resolve().parents[2] / "trees" / "dishwasher_challenge.yaml"
 
-# robot -> (seed, objects that must end in the dishwasher, whether a major arm-table collision fails the test).
-# Justina still hits the table when perception reports an object that is not there (see issue 6's notes).
-BARS = {"hsr": (3, 2, True), "tiago": (3, 2, True), "justina": (3, 1, False)}
+# robot -> (seed, objects that must end in the dishwasher). Justina reaches only the tray from its places, which
+# holds three of the five objects.
+BARS = {"hsr": (3, 4), "tiago": (3, 4), "justina": (3, 3)}
 
 
 @pytest.mark.integration
 @pytest.mark.parametrize("robot", sorted(BARS))
 def test_the_challenge_tree_clears_objects_into_the_dishwasher(run_tree, robot):
-    seed, bar, strict_table = BARS[robot]
+    seed, bar = BARS[robot]
     trial = run_tree(TREE, robot=robot, seed=seed)
     assert trial.status in {"success", "failure", "timeout"}, trial.result.get("error")
     assert trial.placed >= bar, [(o["class"], o["outcome"]) for o in trial.objects]
     assert trial.score > 0
     table_hits = [c for c in trial.result["collisions"] if c["with"] == "table" and c["severity"] == "major"]
-    assert not (strict_table and table_hits), table_hits
+    assert not table_hits, table_hits
