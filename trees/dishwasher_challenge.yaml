@@ -60,5 +60,8 @@ root:
                                     - failure_is_success:
                                         child:
                                           move_arm: {name: Arm tucked, pose: home, lift_first: 0.1, back_off: 0.25}
-      - move_arm: {name: Arm tucked to leave, pose: home}
+      - failure_is_success:
+          name: Tuck the arm if it can (time may run out mid-reach)
+          child:
+            move_arm: {name: Arm tucked to leave, pose: home, lift_first: 0.1, back_off: 0.25}
       - leave_arena: {}

@@ -107,7 +107,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         metavar="MODEL",
         default=None,
         help="with --images: take thresholds and stage parameters from this model when the images cannot teach "
-        "them (default: the model perceive_table uses)",
+        "them (default: synthetic)",
     )
     t.add_argument("--export", metavar="DIR", help="also write the rendered training scenes as an image folder")
     t.add_argument("--name", help="model name inside the file (default: the file's stem)")
@@ -123,7 +123,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     _view_options(e)
     e.add_argument("--scenes", type=int, default=100, metavar="N", help="number of scenes (default 100)")
     e.add_argument("--seed", type=int, default=0, metavar="S", help="scene i is the world of seed S + i (default 0)")
-    e.add_argument("--model", default=None, help="model name or YAML path (default: the one perceive_table uses)")
+    e.add_argument("--model", default=None, help="model name or YAML path (default: the robot camera's)")
     e.add_argument("--out", metavar="DIR", default="runs/perception", help="output folder (default runs/perception)")
     e.add_argument(
         "--examples",
@@ -182,14 +182,17 @@ def _view_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def default_model_name() -> str:
-    """The model `perceive_table` loads when a tree does not name one."""
-    try:
-        from skills.perceive import PerceptionParams
+def default_model_name(robot: str | None = None) -> str:
+    """The model `perceive_table` loads on `robot` when a tree does not name one: the one its profile names for
+    its camera (`synthetic` without a robot)."""
+    if robot is not None:
+        from robots import RobotError, load_robot
 
-        return str(PerceptionParams.model_fields["model"].default)
-    except Exception:  # noqa: BLE001 - the skills may not import; fall back to the shipped name
-        return "sim"
+        try:
+            return str(load_robot(robot).profile.camera.perception_model)
+        except RobotError:
+            pass
+    return "synthetic"
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -649,7 +652,7 @@ def run_eval(args: argparse.Namespace) -> int:
             return fail(f"--{opt.replace('_', '-')} {v}: give a share between 0 and 1")
     if args.max_distance <= 0:
         return fail(f"--max-distance {args.max_distance}: must be > 0")
-    model_name = args.model or default_model_name()
+    model_name = args.model or default_model_name(args.robot)
     try:
         from skills.perception import PerceptionModel
 
