@@ -5,7 +5,9 @@
 2. Point split (depth-normalised point count, `point_area`): small -> {cutlery, glass}, large -> {dish, bowl}.
 3. Cutlery against glass: cutlery is low AND elongated (small height, small XY ratio), glass otherwise.
 4. Dish against bowl: the height alone (a dish is flat, a bowl deep).
-5. The area range of the chosen class: outside it, the confidence is halved.
+5. The area range of the chosen class: outside it, the confidence is halved. Except that an object the split
+   calls a dish or bowl that is outside their area range, but cutlery-sized, flat and elongated, is cutlery (seen
+   nearer than in training, cutlery keeps all its depth points and crosses the split).
 
 Every threshold is learnt from labelled features: the midpoint of the gap between the two groups when they
 separate (geometric midpoint for areas), else the cut with the fewest balanced errors. The confidence of a
@@ -159,6 +161,17 @@ def classify(f: ObjectFeatures, th: Thresholds) -> tuple[str, float]:
     else:
         label = "dish" if th.dish_height.is_low(f.height) else "bowl"
         c_sub = th.dish_height.confidence(f.height)
+        if (
+            not th.in_area(label, f.metric_area)
+            and th.in_area("cutlery", f.metric_area)
+            and th.cutlery_height.is_low(f.height)
+            and th.cutlery_ratio.is_low(f.xy_ratio)
+        ):
+            # flat, elongated and cutlery-sized: cutlery whose depth came out whole (the split was learnt on views
+            # where cutlery lost part of its depth); the split disagreed, so half the confidence
+            label = "cutlery"
+            c_split = 1.0
+            c_sub = 0.5 * min(th.cutlery_height.confidence(f.height), th.cutlery_ratio.confidence(f.xy_ratio))
     conf = min(c_split, c_sub)
     if not th.in_area(label, f.metric_area):
         conf *= 0.5

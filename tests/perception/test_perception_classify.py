@@ -154,3 +154,15 @@ def test_grasp_angles_per_class():
         assert roll == pytest.approx(a) and pitch == 0.0 and yaw == 0.0
     roll = grasp_angles("cutlery", feat(principal_axis=np.array([0.1, -1.0, 0.0])))[0]
     assert -math.pi / 2 < roll <= math.pi / 2 and roll == pytest.approx(math.atan2(-1.0, 0.1))
+
+
+def test_cutlery_with_all_its_depth_points_is_still_cutlery(thresholds):
+    # seen nearer than in training a spoon keeps its depth: the point split says dish or bowl, but it is
+    # cutlery-sized, flat and elongated
+    whole = feat(metric_area=0.004, point_area=0.02, height=0.007, xy_ratio=0.15)
+    assert not thresholds.point_area.is_low(whole.point_area)
+    label, conf = classify(whole, thresholds)
+    assert label == "cutlery" and 0.0 < conf <= 0.5
+    # a dish-sized flat object stays a dish, and a cutlery-sized round one is not made cutlery
+    assert classify(feat(metric_area=0.03, point_area=0.03, height=0.007, xy_ratio=0.15), thresholds)[0] == "dish"
+    assert classify(feat(metric_area=0.004, point_area=0.02, height=0.007, xy_ratio=0.9), thresholds)[0] == "dish"
