@@ -70,6 +70,19 @@ def hits_table(arena, points: np.ndarray, margin: float) -> bool:
     return bool(np.any((np.abs(lx) <= hx) & (np.abs(ly) <= hy)))
 
 
+def leg_samples(q_start: Mapping[str, float], waypoints: list[dict], resolution: float):
+    """The configurations along the straight joint-space legs from `q_start` through `waypoints`, as the body
+    follows them: every `resolution` (rad or m) of the leg's largest joint move, each leg's end included."""
+    q = dict(q_start)
+    for wp in waypoints:
+        goal = {**q, **wp}
+        delta = max((abs(goal[j] - q.get(j, goal[j])) for j in wp), default=0.0)
+        n = max(1, int(math.ceil(delta / resolution)))
+        for i in range(1, n + 1):
+            yield {j: q[j] + (goal[j] - q[j]) * i / n if j in wp else q[j] for j in q}
+        q = goal
+
+
 def path_clear(
     robot,
     q_start: Mapping[str, float],
@@ -80,17 +93,9 @@ def path_clear(
     resolution: float = 0.05,
 ) -> bool:
     """Whether the joint-space legs from `q_start` through `waypoints` keep the arm off the table."""
-    q = dict(q_start)
-    for wp in waypoints:
-        goal = {**q, **wp}
-        delta = max((abs(goal[j] - q.get(j, goal[j])) for j in wp), default=0.0)
-        n = max(1, int(math.ceil(delta / resolution)))
-        for i in range(1, n + 1):
-            qi = {j: q[j] + (goal[j] - q[j]) * i / n if j in wp else q[j] for j in q}
-            if hits_table(arena, arm_points(robot, qi, odom), margin):
-                return False
-        q = goal
-    return True
+    return not any(
+        hits_table(arena, arm_points(robot, qi, odom), margin) for qi in leg_samples(q_start, waypoints, resolution)
+    )
 
 
 def safe_transit(
@@ -228,14 +233,6 @@ def path_clear_of_boxes(
     resolution: float = 0.08,
 ) -> bool:
     """Whether the joint-space legs from `q_start` through `waypoints` keep the arm out of `boxes`."""
-    q = dict(q_start)
-    for wp in waypoints:
-        goal = {**q, **wp}
-        delta = max((abs(goal[j] - q.get(j, goal[j])) for j in wp), default=0.0)
-        n = max(1, int(math.ceil(delta / resolution)))
-        for i in range(1, n + 1):
-            qi = {j: q[j] + (goal[j] - q[j]) * i / n if j in wp else q[j] for j in q}
-            if not arm_clear_of_boxes(robot, qi, odom, boxes, hand_boxes):
-                return False
-        q = goal
-    return True
+    return all(
+        arm_clear_of_boxes(robot, qi, odom, boxes, hand_boxes) for qi in leg_samples(q_start, waypoints, resolution)
+    )

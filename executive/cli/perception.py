@@ -185,14 +185,14 @@ def _view_options(p: argparse.ArgumentParser) -> None:
 def default_model_name(robot: str | None = None) -> str:
     """The model `perceive_table` loads on `robot` when a tree does not name one: the one its profile names for
     its camera (`synthetic` without a robot)."""
-    if robot is not None:
-        from robots import RobotError, load_robot
+    if robot is None:
+        return "synthetic"
+    from robots import RobotError, load_robot
 
-        try:
-            return str(load_robot(robot).profile.camera.perception_model)
-        except RobotError:
-            pass
-    return "synthetic"
+    try:
+        return str(load_robot(robot).profile.camera.perception_model)
+    except RobotError:
+        return "synthetic"
 
 
 # --------------------------------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-faults = pytest.importorskip("world.faults")
+from world import faults
 
 FAULT_DIR = Path(__file__).resolve().parents[2] / "faults"
 
