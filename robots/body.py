@@ -128,7 +128,8 @@ class ArenaMap:
 
     Named places are base poses in the map frame (`table`, `dishwasher`, `exit`, ...). The table is given by
     its top height and its rectangle; the dishwasher by its placing regions (`rack`, `basket`, optionally
-    `tray`). It carries no knowledge of the objects on the table.
+    `tray`). `keep_out` holds the floor areas besides the table that the base must stay out of (the dishwasher
+    and its open door), convex polygons in the map frame. It carries no knowledge of the objects on the table.
     """
 
     places: dict[str, Pose2D]
@@ -137,6 +138,32 @@ class ArenaMap:
     table_size: tuple[float, float]
     table_yaw: float = 0.0
     placing_regions: dict[str, Region] = field(default_factory=dict)
+    keep_out: dict[str, tuple[tuple[float, float], ...]] = field(default_factory=dict)
+
+    def keep_out_distance(self, x: float, y: float) -> float:
+        """Distance (m) from a floor point to the nearest keep-out area (0 inside one; inf when there are none)."""
+        return min((point_polygon_distance((x, y), poly) for poly in self.keep_out.values()), default=math.inf)
+
+
+def point_polygon_distance(point: Sequence[float], poly: np.ndarray) -> float:
+    """Distance from a point to a convex polygon (0 inside). Plain Python: the polygons here are small."""
+    px, py = float(point[0]), float(point[1])
+    verts = poly.tolist() if isinstance(poly, np.ndarray) else list(poly)
+    n = len(verts)
+    sign = 0
+    best = math.inf
+    for i in range(n):
+        ax, ay = verts[i]
+        bx, by = verts[(i + 1) % n]
+        ex, ey = bx - ax, by - ay
+        cross = ex * (py - ay) - ey * (px - ax)
+        if cross != 0:
+            s = 1 if cross > 0 else -1
+            sign = s if sign == 0 else (sign if sign == s else 2)
+        denom = ex * ex + ey * ey
+        t = 0.0 if denom <= 1e-18 else min(max(((px - ax) * ex + (py - ay) * ey) / denom, 0.0), 1.0)
+        best = min(best, math.hypot(px - (ax + t * ex), py - (ay + t * ey)))
+    return 0.0 if sign != 2 else best
 
 
 class BaseController(Protocol):

@@ -2,7 +2,8 @@
 
 `approach_base` finds the base pose with whole-body IK (`robot.solve_ik(base="planar")`, base x, y, yaw and
 the torso free), constrained to stand outside the table by the footprint radius plus a clearance on the side of
-the table the robot is on (it drives along that side in a straight line, never around a corner). The candidate
+the table the robot is on (it drives along that side in a straight line, never around a corner), and kept
+`keep_out_clearance` from the arena's keep-out areas (the dishwasher and its open door). The candidate
 is then checked with the very reach plan `reach` will execute (grasp, pre-grasp, straight approach, all with a
 fixed base); if that fails, the next seed is tried (other lateral offsets and stand-offs). Then it drives there.
 """
@@ -40,6 +41,9 @@ def _relative(a: Pose2D, b: Pose2D) -> Pose2D:
 class ApproachParams(ActionParams):
     timeout: float = Field(60.0, ge=0.0, description="sim seconds for planning and driving")
     clearance: float = Field(0.06, ge=0.0, description="gap between the footprint circle and the table edge (m)")
+    keep_out_clearance: float = Field(
+        0.05, ge=0.0, description="gap between the footprint circle and the arena's keep-out areas (dishwasher, door)"
+    )
     standoffs: list[float] = Field([0.05, 0.0, 0.12], description="extra distances from the table tried as seeds")
     lateral_offsets: list[float] = Field(
         [0.0, 0.15, -0.15, 0.3, -0.3], description="seed offsets along the table edge (m)"
@@ -89,7 +93,8 @@ class ApproachBase(ActionSkill):
         odom = self.body.odometry()
         table = table_frame(arena)
         hx, hy = arena.table_size[0] / 2.0, arena.table_size[1] / 2.0
-        stand = float(robot.profile.base.footprint_radius) + prm.clearance
+        footprint = float(robot.profile.base.footprint_radius)
+        stand = footprint + prm.clearance
         centroid = np.asarray(target["centroid"], dtype=float)
         edge, normal = nearest_table_edge(arena, centroid[:2], toward=[odom.x, odom.y])
         normal = np.asarray(normal)
@@ -116,7 +121,9 @@ class ApproachBase(ActionSkill):
                     ):
                         continue
                     tried.append(pose)
-                    if not self._outside(pose, table, hx, hy, stand - 1e-3):
+                    if not self._outside(pose, table, hx, hy, stand - 1e-3) or (
+                        arena.keep_out_distance(pose.x, pose.y) < footprint + prm.keep_out_clearance
+                    ):
                         continue
                     try:
                         plan_reach(

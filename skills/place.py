@@ -43,7 +43,7 @@ from skills.placing import (
 
 UP = np.array([0.0, 0.0, 1.0])
 PLACEMENTS_KEY = "placements"
-DEFAULT_SPACING = {"tableware": 0.1, "cutlery": 0.04}  # m; cutlery lies close together in a basket
+DEFAULT_SPACING = {"tableware": 0.03, "cutlery": 0.04}  # m between rims; cutlery (no rim) between centres
 DEFAULT_PREFERENCES = {"tableware": ["lower_rack", "rack", "upper_rack", "tray"], "cutlery": ["basket", "tray"]}
 
 
@@ -74,7 +74,7 @@ class Place(ActionSkill):
         speed_scale: float = Field(0.3, gt=0.0, le=1.0, description="speed of the descent")
         spacing: dict[str, float] = Field(
             default_factory=lambda: dict(DEFAULT_SPACING),
-            description="objects in one region are spread this far apart (m), per kind (tableware, cutlery)",
+            description="gap (m) between the rims of objects in one region (cutlery: centres), per kind",
         )
         margin: float = Field(0.01, ge=0.0, description="object and fingers keep this far from the region's sides (m)")
         step: float = Field(0.015, gt=0.0, description="grid step of the candidate spots (m)")

@@ -5,9 +5,9 @@ closing axis (projected on the floor) and `g` = up x c, both relative to the gra
 position of the grasp point over the region and a turn of the hand about the vertical; it is valid when the
 whole footprint (object and fingers) lies inside the region, a `margin` from its sides, so nothing is lowered
 onto a rack's wall, and, in a shallow region (a tray), a dish, bowl or glass does not overlap one placed before
-(`used` entries [x, y, radius]). Valid placements are ranked: the object's centre as far as possible from
-earlier placements in that region, up to `spacing` (spread them out), then near the robot, then little
-turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
+(`used` entries [x, y, radius]). Valid placements are ranked: the gap between the object's rim and those of
+earlier placements in that region as wide as possible, up to `spacing` (spread them out; in a rack, where a
+dish may go onto a bowl, one that overlaps comes last), then near the robot, then little turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
 the plan.
 """
 
@@ -142,6 +142,11 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _radius(used_entry) -> float:
+    """The horizontal radius of an earlier placement ([x, y] or [x, y, radius]; 0 for cutlery)."""
+    return float(used_entry[2]) if len(used_entry) > 2 else 0.0
+
+
 def spots(
     region,
     held: Held,
@@ -199,9 +204,9 @@ def spots(
             ok &= apart
         for p in grid[ok]:
             obj = p + rot @ centre
-            if shallow and any(len(u) > 2 and math.dist(obj, u[:2]) < u[2] + held.radius for u in used):
+            if shallow and any(math.dist(obj, u[:2]) < _radius(u) + held.radius for u in used):
                 continue  # it would lie on a dish or bowl placed before, above the region's top
-            free = min((math.dist(obj, u[:2]) for u in used), default=math.inf)
+            free = min((math.dist(obj, u[:2]) - _radius(u) - held.radius for u in used), default=math.inf)
             # spread out first (in steps of a quarter spacing, up to one spacing), then near the robot
             key = (-math.floor(4.0 * min(free, spacing) / spacing), round(math.dist(p, robot_xy), 2), abs(turn))
             out.append((key, Spot(p.copy(), float(turn), obj)))

@@ -61,6 +61,10 @@ root:
                                         child:
                                           move_arm: {name: Arm tucked, pose: home, lift_first: 0.1, back_off: 0.25}
       - failure_is_success:
+          name: Let go of anything still held (time may run out mid-place; the base cannot leave with it)
+          child:
+            open_gripper: {name: Let go to leave}
+      - failure_is_success:
           name: Tuck the arm if it can (time may run out mid-reach)
           child:
             move_arm: {name: Arm tucked to leave, pose: home, lift_first: 0.1, back_off: 0.25}

@@ -320,7 +320,7 @@ def _table_obstacle(scenario: Scenario, table_id: int) -> Obstacle:
 
 
 def arena_map(scenario: Scenario, dishwasher: Dishwasher) -> ArenaMap:
-    """What a team knows of the arena: named base poses, the table, the placing regions."""
+    """What a team knows of the arena: named base poses, the table, the placing regions, the keep-out areas."""
     spec = scenario.table
     frame = TableFrame(spec)
     tx, ty = frame.to_world(-spec.size[0] / 2 - TABLE_APPROACH, 0.0)
@@ -337,6 +337,7 @@ def arena_map(scenario: Scenario, dishwasher: Dishwasher) -> ArenaMap:
         table_size=(spec.size[0], spec.size[1]),
         table_yaw=spec.pose.yaw,
         placing_regions=dict(dishwasher.placing_regions),
+        keep_out={o.name: tuple(o.footprint) for o in dishwasher.obstacles()},
     )
 
 

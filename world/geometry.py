@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from robots.body import point_polygon_distance
+
 
 def cache_dir() -> Path:
     """Where generated meshes live: $DISHWASHER_BT_CACHE, else ~/.cache/dishwasher-bt (else the temp dir)."""
@@ -217,27 +219,6 @@ def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
     if _overlap_sat(a, b):
         return 0.0
     return min(_point_segment_distances(a, b), _point_segment_distances(b, a))
-
-
-def point_polygon_distance(point: Sequence[float], poly: np.ndarray) -> float:
-    """Distance from a point to a convex polygon (0 inside). Plain Python: the polygons here are small."""
-    px, py = float(point[0]), float(point[1])
-    verts = poly.tolist() if isinstance(poly, np.ndarray) else list(poly)
-    n = len(verts)
-    sign = 0
-    best = math.inf
-    for i in range(n):
-        ax, ay = verts[i]
-        bx, by = verts[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        cross = ex * (py - ay) - ey * (px - ax)
-        if cross != 0:
-            s = 1 if cross > 0 else -1
-            sign = s if sign == 0 else (sign if sign == s else 2)
-        denom = ex * ex + ey * ey
-        t = 0.0 if denom <= 1e-18 else min(max(((px - ax) * ex + (py - ay) * ey) / denom, 0.0), 1.0)
-        best = min(best, math.hypot(px - (ax + t * ex), py - (ay + t * ey)))
-    return 0.0 if sign != 2 else best
 
 
 def _segments_cross(a0, a1, b0, b1) -> bool:

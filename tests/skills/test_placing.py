@@ -34,3 +34,15 @@ def test_a_bowl_is_not_put_on_a_plate_in_a_tray_but_may_be_in_a_rack_and_cutlery
     )
     assert fork.kind == "cutlery" and fork.radius == 0.0
     assert len(spots(tray, fork, 0.0, [[0.5, 0.0, 0.0]], (0.0, 0.0))) == len(spots(tray, fork, 0.0, [], (0.0, 0.0)))
+
+
+def test_in_a_rack_a_plate_goes_beside_a_bowl_before_onto_it():
+    rack = Region(center=(0.15, -1.15, 0.22), size=(0.53, 0.49, 0.12))  # the default lower rack
+    bowl = [0.3, -1.2, 0.08]
+    plate = _held("dish", 0.12)
+    ranked = spots(rack, plate, 0.0, [bowl], (0.8, -1.2), spacing=0.03)
+    gap = [math.dist(s.centre, bowl[:2]) - bowl[2] - plate.radius for s in ranked]
+    assert gap[0] >= 0.0  # the best spot, though farther from the robot, leaves the bowl free
+    assert min(gap) < 0.0  # spots on the bowl remain, ranked last, for a rack with no room beside it
+    overlapping = [i for i, g in enumerate(gap) if g < 0.0]
+    assert overlapping[0] > max(i for i, g in enumerate(gap) if g >= 0.0)

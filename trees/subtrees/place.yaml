@@ -4,6 +4,8 @@ description: >
   (the first region of the preference list the arm reaches from one of the dishwasher's places: in front of
   the door or beside it), released gently just above the region's floor. The fingers are watched all the
   way: when they close on nothing (the object slipped out), the subtree fails before the hand would open.
+  When no region is reachable, the object is let go where the hand is and the robot backs out all the same
+  (the subtree then fails), so that the next drive starts from the dishwasher place.
 inputs: [target, grasp]  # written by the including tree before the include runs
 root:
   sequence:
@@ -27,10 +29,21 @@ root:
             - approach_region: {name: Go to the dishwasher, target: target, grasp: grasp, region: region,
                                 place: place}
       - holding: {name: Still holding it before placing}
-      - place: {target: target, grasp: grasp, region: region, placement: placement}
-      - failure_is_success:
-          name: Step back from the dishwasher
-          child:
-            move_base: {name: Step back, dx: -0.25}
-      - move_arm: {name: Arm tucked after placing, pose: home, lift_first: 0.05}
-      - navigate_to: {name: Back where it placed from, place: dishwasher, to: place}
+      - selector:
+          name: Place it, or let go and back out
+          children:
+            - sequence:
+                name: Place it and back out
+                children:
+                  - place: {target: target, grasp: grasp, region: region, placement: placement}
+                  - include: {file: back_out.yaml, remap: {place: place}}
+            - success_is_failure:
+                name: Not placed
+                child:
+                  sequence:
+                    name: Let go and back out
+                    children:
+                      - failure_is_success:
+                          child:
+                            open_gripper: {name: Let go at the dishwasher}
+                      - include: {file: back_out.yaml, remap: {place: place}}
