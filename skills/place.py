@@ -78,8 +78,8 @@ class Place(ActionSkill):
         )
         margin: float = Field(0.01, ge=0.0, description="object and fingers keep this far from the region's sides (m)")
         step: float = Field(0.015, gt=0.0, description="grid step of the candidate spots (m)")
-        max_spots: int = Field(40, ge=1, description="candidate spots checked by IK per region")
-        max_base_spots: int = Field(15, ge=1, description="candidate spots tried with a base move per region")
+        max_spots: int = Field(40, ge=1, description="candidate spots checked by IK per region (free, then on top)")
+        max_base_spots: int = Field(15, ge=1, description="candidate spots tried with a base move per region (same)")
         open_width: float | None = Field(
             None, gt=0.0, description="gripper opening to release (m; default: the opening now plus `open_extra`)"
         )
@@ -113,37 +113,41 @@ class Place(ActionSkill):
         odom = self.body.odometry()
         q = current_joints(self.robot, self.body)
         held = held_object(grasp, target, float(self.body.gripper.opening()))
-        plan = self.find(names, held, odom, q)
-        if plan is None and prm.base_adjust > 0:
-            step = self.find_with_base(names, held, odom, q)
-            if step is not None:
-                lift = self.clear_for_base_move(q, odom, step.base)
-                if lift is None:
-                    raise Abort("the held object cannot be kept clear of the dishwasher for the base move it needs")
-                if lift:
-                    self.feedback_message = "lifting the hand above the dishwasher before the base moves"
-                    yield self.body.arm.follow(lift)
-                self.feedback_message = "moving the base to reach the dishwasher"
-                yield self.body.base.move_to(step.base)
-                # the same placement from where the base really stopped (the whole-body solution as the seed)
-                now = self.body.odometry()
-                seed = {**current_joints(self.robot, self.body), **step.above}
-                same = Spot(step.spot.hand, 0.0, step.spot.centre)
-                try:
-                    plan = plan_spot(
-                        self.robot,
-                        step.region,
-                        same,
-                        float(step.release[2]),
-                        now,
-                        seed,
-                        rot_z(-now.yaw) @ step.rotation_map,
-                        prm.approach_height,
-                        prm.retreat_height,
-                        clear=self._clear(step.region, now),
-                    )
-                except PlanningError:
-                    plan = self.find(names, held, now, current_joints(self.robot, self.body))
+        plan = step = None
+        for on_top in (False, True):  # a free spot, even after a base move, before one on top of another object
+            plan = self.find(names, held, odom, q, on_top)
+            if plan is None and prm.base_adjust > 0:
+                step = self.find_with_base(names, held, odom, q, on_top)
+            if plan is not None or step is not None:
+                break
+        if plan is None and step is not None:
+            lift = self.clear_for_base_move(q, odom, step.base)
+            if lift is None:
+                raise Abort("the held object cannot be kept clear of the dishwasher for the base move it needs")
+            if lift:
+                self.feedback_message = "lifting the hand above the dishwasher before the base moves"
+                yield self.body.arm.follow(lift)
+            self.feedback_message = "moving the base to reach the dishwasher"
+            yield self.body.base.move_to(step.base)
+            # the same placement from where the base really stopped (the whole-body solution as the seed)
+            now = self.body.odometry()
+            seed = {**current_joints(self.robot, self.body), **step.above}
+            same = Spot(step.spot.hand, 0.0, step.spot.centre)
+            try:
+                plan = plan_spot(
+                    self.robot,
+                    step.region,
+                    same,
+                    float(step.release[2]),
+                    now,
+                    seed,
+                    rot_z(-now.yaw) @ step.rotation_map,
+                    prm.approach_height,
+                    prm.retreat_height,
+                    clear=self._clear(step.region, now),
+                )
+            except PlanningError:
+                plan = self.find(names, held, now, current_joints(self.robot, self.body), step.spot.on_top)
         if plan is None:
             firsts = {}
             for w in self._why:
@@ -322,15 +326,16 @@ class Place(ActionSkill):
             {**q, **self.robot.named_pose(p)} for p in ("pregrasp_high", "home") if p in self.robot.profile.named_poses
         ]
 
-    def find(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
-        """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none."""
+    def find(self, names: list[str], held: Held, odom: Pose2D, q: dict, on_top: bool = False) -> PlacePlan | None:
+        """The first reachable placement, regions in order, from `odom` with the arm at `q`, among the free spots
+        (`on_top`: those on top of an earlier placement); None if none."""
         prm = self.params
         self._palm = palm_offset(self.robot, q)
         rot = grasp_frame_pose(self.robot, q)[:3, :3]
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
-            candidates = self._spots(name, held, q, odom)
-            if not candidates:
+            candidates = [s for s in self._spots(name, held, q, odom) if s.on_top == on_top]
+            if not candidates and not on_top:
                 c0, c1, g0, g1 = held.box
                 self._why.append(
                     f"{name}: no free spot for the object and fingers ({c1 - c0:.2f} x {g1 - g0:.2f} m, hand "
@@ -355,9 +360,12 @@ class Place(ActionSkill):
                     self._why.append(f"{name}: {exc}")
         return None
 
-    def find_with_base(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
+    def find_with_base(
+        self, names: list[str], held: Held, odom: Pose2D, q: dict, on_top: bool = False
+    ) -> PlacePlan | None:
         """A placement after a small base move (whole-body IK for the release pose, then the fixed-base plan
-        checked from there); its `base` is the base goal. None if none.
+        checked from there), among the free spots (`on_top`: as in `find`); its `base` is the base goal. None
+        if none.
 
         The base only steps sideways, backs off or turns (never forwards, into the dishwasher it faces): the
         arena map does not say where the dishwasher's door and racks stand, so forwards is not known to be free.
@@ -369,7 +377,8 @@ class Place(ActionSkill):
         bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
-            for spot in self._spots(name, held, q, odom)[: prm.max_base_spots]:
+            candidates = [s for s in self._spots(name, held, q, odom) if s.on_top == on_top]
+            for spot in candidates[: prm.max_base_spots]:
                 release = odom.inverse_transform_point([spot.hand[0], spot.hand[1], z])
                 rot = rot_z(spot.turn) @ rot_now
                 res = robot.solve_ik(

@@ -7,7 +7,8 @@ whole footprint (object and fingers) lies inside the region, a `margin` from its
 onto a rack's wall, and, in a shallow region (a tray), a dish, bowl or glass does not overlap one placed before
 (`used` entries [x, y, radius]). Valid placements are ranked: the gap between the object's rim and those of
 earlier placements in that region as wide as possible, up to `spacing` (spread them out; in a rack, where a
-dish may go onto a bowl, one that overlaps comes last), then near the robot, then little turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
+dish may go onto a bowl, the spots on top of one come after every free one), then near the robot, then little
+turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
 the plan.
 """
 
@@ -136,6 +137,7 @@ class Spot:
     hand: np.ndarray
     turn: float
     centre: np.ndarray
+    on_top: bool = False  # the object would lie partly on one placed before (ranked after every free spot)
 
 
 def _wrap(a: float) -> float:
@@ -207,9 +209,12 @@ def spots(
             if shallow and any(math.dist(obj, u[:2]) < _radius(u) + held.radius for u in used):
                 continue  # it would lie on a dish or bowl placed before, above the region's top
             free = min((math.dist(obj, u[:2]) - _radius(u) - held.radius for u in used), default=math.inf)
-            # spread out first (in steps of a quarter spacing, up to one spacing), then near the robot
-            key = (-math.floor(4.0 * min(free, spacing) / spacing), round(math.dist(p, robot_xy), 2), abs(turn))
-            out.append((key, Spot(p.copy(), float(turn), obj)))
+            on_top = held.radius > 0 and free < 0.0
+            # free before on top, then spread out (in steps of a quarter spacing, up to one spacing), then near
+            # the robot
+            spread = -math.floor(4.0 * min(max(free, 0.0), spacing) / spacing)
+            key = (on_top, spread, round(math.dist(p, robot_xy), 2), abs(turn))
+            out.append((key, Spot(p.copy(), float(turn), obj, on_top)))
     out.sort(key=lambda kv: kv[0])
     return [s for _, s in out]
 

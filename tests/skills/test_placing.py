@@ -44,5 +44,6 @@ def test_in_a_rack_a_plate_goes_beside_a_bowl_before_onto_it():
     gap = [math.dist(s.centre, bowl[:2]) - bowl[2] - plate.radius for s in ranked]
     assert gap[0] >= 0.0  # the best spot, though farther from the robot, leaves the bowl free
     assert min(gap) < 0.0  # spots on the bowl remain, ranked last, for a rack with no room beside it
+    assert [s.on_top for s in ranked] == [g < 0.0 for g in gap]
     overlapping = [i for i, g in enumerate(gap) if g < 0.0]
     assert overlapping[0] > max(i for i, g in enumerate(gap) if g >= 0.0)

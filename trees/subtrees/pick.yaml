@@ -3,7 +3,9 @@ description: >
   Pick the target as the paper's team did: drive the base to where the arm reaches it with its class's grasp,
   look again from close up and re-detect it, reach (pre-grasp, slow straight approach), close, lift, back off,
   and check with the camera that it has left the table. A failed attempt is counted for that object and the
-  pick is tried again, at most 3 times in all (the paper's bound).
+  pick is tried again, at most 3 times in all (the paper's bound). Before the next attempt the robot looks for
+  the object again: where it was, else along the whole table (one that slipped in the lift may have fallen
+  elsewhere).
 inputs: [target]  # written by the including tree before the include runs
 root:
   retry:
@@ -41,4 +43,30 @@ root:
                     name: Step back if there is room
                     child:
                       move_base: {name: Step back, dx: -0.15}
+                - failure_is_success:
+                    name: Find it again (an object that slipped may lie elsewhere now)
+                    child:
+                      selector:
+                        name: Where it was, or anywhere on the table
+                        children:
+                          - sequence:
+                              name: Still where it was
+                              children:
+                                - look_at: {name: Look where it was, at: target, target: target}
+                                - perceive_table: {name: Look again from here, objects: retry_objects,
+                                                   tag: perceive_retry}
+                                - update_target: {name: Seen where it was, target: target, objects: retry_objects,
+                                                 updated: target}
+                          - sequence:
+                              name: Anywhere on the table
+                              children:
+                                - move_arm: {name: Arm tucked to look, pose: home, lift_first: 0.05}
+                                - navigate_to: {name: Back to the table to look, place: table}
+                                - failure_is_success:
+                                    child:
+                                      move_base: {name: Step back to look again, dx: -0.2}
+                                - perceive_table: {name: Look along the table again, objects: retry_objects,
+                                                   scan: [0.35, 0.0, -0.35]}
+                                - update_target: {name: Seen elsewhere, target: target, objects: retry_objects,
+                                                 updated: target, max_distance: 0.6}
                 - always_failure: {name: Attempt failed}
