@@ -73,7 +73,9 @@ class LeaveArena(ActionSkill):
 class MoveBase(ActionSkill):
     """Drive by an offset in the robot's own frame (e.g. back off from the table after a grasp).
 
-    Reads nothing. Writes nothing. RUNNING while driving; SUCCESS when done; FAILURE when blocked or on
+    The move is cut short where the footprint would close in on one of the arena's keep-out areas (the
+    dishwasher and its open door) nearer than `keep_out_clearance`. Reads nothing. Writes nothing. RUNNING while
+    driving; SUCCESS when done; FAILURE when there is no room for any of the move, when blocked, or on
     `timeout`.
     """
 
@@ -82,9 +84,34 @@ class MoveBase(ActionSkill):
         dx: float = Field(0.0, description="forward (m; negative backs off)")
         dy: float = Field(0.0, description="to the left (m)")
         dyaw: float = Field(0.0, description="turn (rad, counter-clockwise)")
+        keep_out_clearance: float = Field(
+            0.05, ge=0.0, description="gap kept between the footprint circle and the arena's keep-out areas (m)"
+        )
 
     def run(self):
         prm = self.params
-        if prm.dx or prm.dy or prm.dyaw:
-            yield self.body.base.move_relative(prm.dx, prm.dy, prm.dyaw)
+        if not (prm.dx or prm.dy or prm.dyaw):
+            return True
+        share = self.room_for(prm.dx, prm.dy)
+        if share <= 0.0:
+            raise Abort(f"no room to move by ({prm.dx:.2f}, {prm.dy:.2f}) m: the dishwasher is in the way")
+        if share < 1.0:
+            self.feedback_message = f"moving {share:.0%} of the way: the dishwasher is in the way"
+        yield self.body.base.move_relative(share * prm.dx, share * prm.dy, share * prm.dyaw)
         return True
+
+    def room_for(self, dx: float, dy: float, samples: int = 20) -> float:
+        """The share of the straight move by (dx, dy) (robot frame) that keeps the footprint clear of the
+        keep-out areas; a base already too near one may still move away from it."""
+        odom = self.body.odometry()
+        limit = float(self.robot.profile.base.footprint_radius) + self.params.keep_out_clearance
+        c, s = math.cos(odom.yaw), math.sin(odom.yaw)
+        last = self.arena.keep_out_distance(odom.x, odom.y)
+        for k in range(1, samples + 1):
+            t = k / samples
+            x, y = odom.x + t * (c * dx - s * dy), odom.y + t * (s * dx + c * dy)
+            d = self.arena.keep_out_distance(x, y)
+            if d < limit and d < last:
+                return (k - 1) / samples
+            last = d
+        return 1.0

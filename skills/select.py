@@ -44,6 +44,9 @@ class SelectTarget(Skill):
         max_failures: int = Field(3, ge=1, description="skip objects whose picking failed this often")
         failure_radius: float = Field(0.1, gt=0.0, description="same object if within this distance (m)")
         classes: list[str] | None = Field(None, description="only these classes (default: all)")
+        priorities: dict[Literal["glass", "dish", "bowl", "cutlery"], float] | None = Field(
+            None, description="priority constant per class, in place of the one perception gives (lower first)"
+        )
 
     ports = {
         "objects": In(list, "/perception/objects", "map-frame object records"),
@@ -64,6 +67,8 @@ class SelectTarget(Skill):
             if fails >= prm.max_failures:
                 skipped += 1
                 continue
+            if prm.priorities and rec["class"] in prm.priorities:
+                rec = {**rec, "priority": prm.priorities[rec["class"]]}
             score = target_score(rec, (odom.x, odom.y), prm.priority_weight, prm.distance_weight, prm.mode)
             candidates.append((score, len(candidates), rec, fails))
         if not candidates:

@@ -24,9 +24,11 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+import numpy as np
 import pybullet as p
 
 from robots.body import Region
+from world import tableware
 from world.geometry import point_polygon_distance
 from world.tableware import Material
 
@@ -151,9 +153,9 @@ class Referee:
         """The scoring region the object lies in, or None.
 
         In: the centre of mass over the region's footprint and above its floor, the bottom of the object below
-        the region's rim, and the object's bounding box within the footprint (AABB_SLACK to spare).
+        the region's rim, and the object's bounding box within the footprint (AABB_SLACK to spare). The box is
+        that of the object's collision geometry at its pose (pybullet's own AABB is up to 4 cm wider).
         """
-        client = self.world.client
         aabb = None
         for name in REGION_ORDER:
             r = self.regions.get(name)
@@ -164,7 +166,7 @@ class Referee:
             if not (abs(pos[0] - cx) <= sx / 2 and abs(pos[1] - cy) <= sy / 2 and floor - 0.02 <= pos[2] <= rim + 0.2):
                 continue
             if aabb is None:
-                aabb = p.getAABB(obj.body_id, physicsClientId=client)
+                aabb = self._extent(obj)
             lo, hi = aabb
             if (
                 lo[2] <= rim - 0.005
@@ -175,6 +177,13 @@ class Referee:
             ):
                 return name
         return None
+
+    def _extent(self, obj: WorldObject) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper corners of the axis-aligned box around the object's collision geometry now."""
+        pos, orn = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=self.world.client)
+        rot = np.asarray(p.getMatrixFromQuaternion(orn), dtype=float).reshape(3, 3)
+        pts = tableware.model(obj.kind).extreme_points @ rot.T + np.asarray(pos)
+        return pts.min(axis=0), pts.max(axis=0)
 
     def _place_of(self, pos) -> str:
         """Where an object outside every region is: on the table, on the floor, or elsewhere."""

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 import pybullet as p
@@ -157,6 +157,26 @@ class TablewareModel:
     rolling_friction: float = 0.0
     restitution: float = 0.05
     footprint_radius: float = 0.0  # > 0: the footprint is this circle (round objects)
+
+    @cached_property
+    def extreme_points(self) -> np.ndarray:
+        """Points (N x 3, body frame: about the centre of mass) whose bounding box, at any pose, is that of the
+        collision geometry: box corners, points round each cylinder's end circles, hull vertices."""
+        pts = []
+        for part in self.parts:
+            rot, pos = np.asarray(part.rotation), np.asarray(part.position)
+            if part.shape == "box":
+                h = np.asarray(part.half_extents)
+                local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * h
+            elif part.shape == "cylinder":
+                a = np.linspace(0.0, 2.0 * math.pi, 32, endpoint=False)
+                ring = np.column_stack([part.radius * np.cos(a), part.radius * np.sin(a)])
+                ends = (-part.height / 2, part.height / 2)
+                local = np.vstack([np.column_stack([ring, np.full(len(a), z)]) for z in ends])
+            else:
+                local = part.mesh.vertices
+            pts.append(local @ rot.T + pos)
+        return np.vstack(pts) - self.com
 
     @property
     def com(self) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -14,10 +15,11 @@ from robots.body import ArenaMap, Pose2D, Region
 from skills.approach import ApproachBase
 from skills.kinematics import grasp_frame_pose, pose_matrix
 from skills.manipulation import Grasp, Holding, Lift, Reach
+from skills.navigation import MoveBase
 from skills.place import ApproachRegion, Place
 from skills.placing import Held, spots
 from skills.tabletop import distance_outside_table, to_record
-from tests.skills.fakes import bb_get, bb_set, make_context, make_info, setup_all, tick_until_done
+from tests.skills.fakes import bb_get, bb_set, make_arena, make_context, make_info, setup_all, tick_until_done
 
 TABLE = 0.72
 
@@ -268,3 +270,23 @@ def test_placements_keep_object_and_fingers_inside_the_region_and_spread_out():
     # the fingers end up closing along x, across the basket, so the spoon lies along its 23 cm side
     assert fits and all(abs(math.cos(math.pi / 2 + sp.turn)) > 0.99 for sp in fits)
     assert not spots(basket, Held((-0.13, 0.13, -0.13, 0.13), (0.0, 0.0), 0.04, False), 0.0, [], (0, 0))
+
+
+def test_move_base_stops_short_of_a_keep_out_area_and_may_always_move_away():
+    robot = load_robot("hsr")  # footprint radius 0.215 m, so 0.265 m with the default clearance
+    behind = ((-0.5, -0.5), (-0.1, -0.5), (-0.1, 0.5), (-0.5, 0.5))  # a dishwasher 0.35 m behind the base
+    arena = replace(make_arena(), keep_out={"dishwasher": behind})
+
+    def drive(x: float, dx: float):
+        ctx = make_context(robot, pose=Pose2D(x, 0.0, 0.0), arena=arena)
+        s = MoveBase("move", params=MoveBase.Params(dx=dx))
+        s.setup(context=ctx)
+        status = tick_until_done(s, ctx)
+        moves = ctx.body.of_kind("base")
+        return status, moves[-1].command["relative"][0] if moves else None
+
+    status, dx = drive(0.25, -0.3)
+    assert status == Status.SUCCESS and dx == pytest.approx(-0.075)  # 0.35 - 0.265 m of room, in 1.5 cm steps
+    assert drive(0.25, 0.3) == (Status.SUCCESS, pytest.approx(0.3))
+    assert drive(0.0, -0.2) == (Status.FAILURE, None)  # already too near: no room behind...
+    assert drive(0.0, 0.2) == (Status.SUCCESS, pytest.approx(0.2))  # ...but it may drive away

@@ -35,6 +35,8 @@ def test_priority_decides_between_objects_at_the_same_distance():
     status, target = _select(ctx, objs)
     assert status == Status.SUCCESS
     assert target["class"] == "glass"  # glass 0.4 < dish 1.0: picked first
+    _, target = _select(ctx, objs, priorities={"dish": 0.3})
+    assert target["class"] == "dish" and target["priority"] == 0.3  # a tree's own constants replace perception's
 
 
 def test_distance_decides_within_a_class_and_weights_trade_them_off():

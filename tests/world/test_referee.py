@@ -112,11 +112,11 @@ def test_in_the_lower_rack_scores(world):
     assert item_of(rep, bowl.id) == {"item": "tableware into a rack", "points": 40, "object": bowl.id}
 
 
-def test_resting_on_the_rack_edge_does_not_count():
-    """A plate let go just inside the rack's front wall either slides in (counts) or ends up leaning on the wall,
-    half outside (must not count). Where it comes to rest depends on where it is let go: try a few."""
-    on_edge = 0
-    for offset in (0.08, 0.07, 0.09, 0.075, 0.085):
+def test_a_plate_leaning_on_the_rack_wall_counts_and_one_let_go_beyond_the_wall_does_not():
+    """Let go 7.5 cm inside the lower rack's front wall, a plate comes to rest tilted, leaning on the wall from
+    inside: it is in the rack, though pybullet's bounding box (wider than the plate's geometry) pokes out. Let go
+    6 cm beyond the wall, it falls onto the door and scores nothing."""
+    for offset, inside in ((0.075, True), (-0.06, False)):
         w = build_world(robot=None, seed=1)
         w.body = HandStub()
         try:
@@ -129,19 +129,17 @@ def test_resting_on_the_rack_edge_does_not_count():
             hold_and_release(w, plate, (r.center[0], front_y - offset, rim + 0.02))
             w.step(2.5)
             pos = p.getBasePositionAndOrientation(plate.body_id, physicsClientId=w.client)[0]
-            lo, hi = p.getAABB(plate.body_id, physicsClientId=w.client)
             track = w.referee.tracks[plate.id]
-            if pos[2] > floor + 0.03 and hi[1] > front_y + 0.01:  # leaning on the wall, partly outside
-                on_edge += 1
+            if inside:
+                assert pos[2] > floor + 0.03  # resting tilted on the wall, not flat on the floor
+                assert p.getAABB(plate.body_id, physicsClientId=w.client)[1][1] > front_y + 0.02
+                assert w.referee._extent(plate)[1][1] < front_y + 0.01
+                assert track.placed_in == "lower_rack"
+            else:
                 assert track.placed_in is None and track.state != "lower_rack"
                 assert item_of(w.referee.report(False), plate.id)["points"] == 0
-            elif pos[2] < floor + 0.02:  # flat on the rack floor, inside
-                assert track.placed_in == "lower_rack"
         finally:
             w.close()
-        if on_edge >= 1:
-            break
-    assert on_edge >= 1, "no release left the plate on the rack's edge"
 
 
 def test_tray_alternative_scores_30_and_35(world):
