@@ -220,10 +220,11 @@ class Carry(ActionSkill):
     The grasp frame goes straight ahead of the base, `forward` metres beyond the footprint circle, at its
     present height or `height` above the table, turned about the vertical as the IK likes: the object keeps
     hanging as it was grasped (a bowl stays upright), unlike a fixed named pose. Of the IK solutions found (from
-    several seeds), the most compact one wins: the arm's farthest point from the base's centre as close as
-    possible, so that the arm sweeps little when the base turns. Reads nothing. Writes nothing. RUNNING while
-    the arm moves; SUCCESS there, or at once when no such pose is reachable (the arm stays where it is,
-    `feedback_message` says so); FAILURE when the motion fails or on `timeout`.
+    several seeds) at the nearest of the `forward` distances that has any, the most compact one wins: the arm's
+    farthest point from the base's centre as close as possible, so that the arm sweeps little when the base
+    turns. Reads nothing. Writes nothing. RUNNING while the arm moves; SUCCESS there, or at once when no such
+    pose is reachable (the arm stays where it is, `feedback_message` says so); FAILURE when the motion fails or
+    on `timeout`.
     """
 
     class Params(ActionParams):
@@ -262,6 +263,8 @@ class Carry(ActionSkill):
                         reach = float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
                         if best is None or reach < best[0] - 1e-3:
                             best = (reach, q_goal, fwd)
+            if best is not None:
+                break  # farther out, the arm only reaches farther
         if best is None:
             self.feedback_message = "no carry pose reachable; the arm stays where it is"
             return True

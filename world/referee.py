@@ -108,6 +108,7 @@ class Referee:
             self._furniture[bid] = "dishwasher"
         self._door_start = w.dishwasher.door_angle()
         self._dishwasher_polys = [ob.polygon() for ob in w.obstacles if ob.name.startswith("dishwasher")]
+        self._extents: dict[str, tuple] = {}  # object id -> (pose, lower corner, upper corner), while it rests
         self._link_names: dict[int, str] = {}
         if w.spawned is not None:
             self._link_names = {i: name for name, i in w.spawned.link_index.items()}
@@ -180,10 +181,14 @@ class Referee:
 
     def _extent(self, obj: WorldObject) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper corners of the axis-aligned box around the object's collision geometry now."""
-        pos, orn = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=self.world.client)
-        rot = np.asarray(p.getMatrixFromQuaternion(orn), dtype=float).reshape(3, 3)
-        pts = tableware.model(obj.kind).extreme_points @ rot.T + np.asarray(pos)
-        return pts.min(axis=0), pts.max(axis=0)
+        pose = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=self.world.client)
+        known = self._extents.get(obj.id)
+        if known is not None and known[0] == pose:
+            return known[1], known[2]
+        rot = np.asarray(p.getMatrixFromQuaternion(pose[1]), dtype=float).reshape(3, 3)
+        pts = tableware.model(obj.kind).extreme_points @ rot.T + np.asarray(pose[0])
+        self._extents[obj.id] = (pose, pts.min(axis=0), pts.max(axis=0))
+        return self._extents[obj.id][1], self._extents[obj.id][2]
 
     def _place_of(self, pos) -> str:
         """Where an object outside every region is: on the table, on the floor, or elsewhere."""

@@ -43,6 +43,7 @@ SETTLE_TIME = 1.0  # s allowed after a trajectory's nominal end to reach the goa
 HOLD_FORCE = 40.0  # N, the assisted-grasp constraint's bound (friction stand-in)
 PAD_FRICTION = 1.0
 REACH = 1.2  # m: no part of a robot is farther than this from its base's axis
+LOOKAHEAD = 0.1  # m: slack measured beyond the margin while the base moves (so that checks can be spaced out)
 HELD_CHECK_EVERY = 12  # physics steps between checks of a held object
 MAX_DRIFT = 0.03  # m: a held object pulled this far from the hand is torn from the grasp
 SLIP_FRICTION = 0.0  # friction of an object while a slip fault makes it slide out of the fingers
@@ -367,6 +368,7 @@ class BaseMotion(SimMotion):
         self.seg = 0
         self.t = 0.0
         self._k = 0
+        self._next_check = 0
         self._last_distance = body._base_clearance()
 
     def step(self, dt: float) -> None:
@@ -383,12 +385,13 @@ class BaseMotion(SimMotion):
             self.t = 0.0
         self._k += 1
         last = self.seg >= len(self.segments)
-        if self._k % self.body._collision_every == 0 or last:
-            d, what = self.body._base_clearance_with()
+        if self._k >= self._next_check or last:
+            d, what = self.body._base_clearance_with(LOOKAHEAD)
             if d < 0.0 and d < self._last_distance - 1e-4:  # inside the margin and closing in
                 self._finish(MotionStatus.FAILED, f"blocked: {what}")
                 return
             self._last_distance = d
+            self._next_check = self._k + self.body._steps_clear(d)
         if last:
             self._finish(MotionStatus.SUCCEEDED, "")
 
@@ -557,10 +560,9 @@ class SimBody:
         self._slipping: list[tuple[int, float, float]] = []  # (object, its friction, restore time)
         self._lost_contact = 0
         self._k = 0
-        # Check the clearance often enough that no link (the hand may be 1 m from the base's axis) moves more
-        # than a quarter of the margin between two checks: every step for the robots we have (~15 us).
-        per_step = (max(self._base_vmax, self._base_vlat) + self._base_wmax * REACH) * physics_dt
-        self._collision_every = max(1, int(0.25 * self.collision_margin / per_step))
+        # How far any link (the hand may be 1 m from the base's axis) can move in one physics step of a base
+        # motion: the base checks its clearance again before the slack it measured can be used up.
+        self._travel_per_step = (max(self._base_vmax, self._base_vlat) + self._base_wmax * REACH) * physics_dt
         self._arm_links = self._links_below([*robot.profile.planning_groups.arm, self._pan])
         self.base = _BaseController(self)
         self.head = _HeadController(self)
@@ -894,13 +896,21 @@ class SimBody:
         new_orn = (qw * ax - qz * ay, qw * ay + qz * ax, qw * az + qz * aw, qw * aw - qz * az)
         p.resetBasePositionAndOrientation(obj, new_pos, new_orn, physicsClientId=self.client)
 
-    def _base_clearance_with(self) -> tuple[float, str]:
+    def _steps_clear(self, slack: float) -> int:
+        """Physics steps of a base motion before a link can have used up `slack` (at least 1; 1 when another
+        motion, e.g. of the arm, runs at the same time)."""
+        if slack <= 0.0 or any(key != "base" for key in self._motions):
+            return 1
+        return max(1, int(min(slack, LOOKAHEAD) / self._travel_per_step))
+
+    def _base_clearance_with(self, look: float = 0.0) -> tuple[float, str]:
         """Clearance slack (m) of the robot to the obstacles, and what is closest.
 
         The slack is the smallest (distance - margin) over the robot's links: the full margin for the base and
         torso, half of it for the arm and head, which may pass closer (a hand just above the table top).
         Every link counts: an arm sweeping into the table stops the base as its body would. Only obstacles
         whose bounding boxes come within REACH of the base are measured. A held object counts as part of the arm.
+        Slack up to `look` is measured; beyond it, inf.
         """
         best, what = math.inf, ""
         arm = self._arm_links
@@ -912,12 +922,12 @@ class SimBody:
         for obs in self.obstacles:
             if obs not in near:
                 continue
-            for c in p.getClosestPoints(self.spawned.body_id, obs, full, physicsClientId=self.client):
+            for c in p.getClosestPoints(self.spawned.body_id, obs, full + look, physicsClientId=self.client):
                 slack = c[8] - (0.5 * full if c[3] in arm else full)
                 if slack < best:
                     best, what = slack, f"{self.spawned.link_name(c[3])} {max(c[8], 0.0):.3f} m from obstacle {obs}"
             if held is not None:  # the held object moves with the base too
-                for c in p.getClosestPoints(held, obs, 0.5 * full, physicsClientId=self.client):
+                for c in p.getClosestPoints(held, obs, 0.5 * full + look, physicsClientId=self.client):
                     if c[8] - 0.5 * full < best:
                         best, what = c[8] - 0.5 * full, f"the held object {max(c[8], 0.0):.3f} m from obstacle {obs}"
         return best, what
