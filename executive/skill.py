@@ -145,11 +145,14 @@ class Skill(py_trees.behaviour.Behaviour):
         doc = (cls.__doc__ or "").strip()
         params = []
         for pname, f in cls.Params.model_fields.items():
+            default = None if f.is_required() else f.get_default(call_default_factory=True)
+            if isinstance(default, BaseModel):
+                default = default.model_dump()
             params.append(
                 {
                     "name": pname,
                     "type": getattr(f.annotation, "__name__", str(f.annotation)),
-                    "default": None if f.is_required() else f.default,
+                    "default": default,
                     "required": f.is_required(),
                     "description": f.description or "",
                 }

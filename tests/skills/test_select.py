@@ -9,6 +9,7 @@ from py_trees.common import Status
 from robots import load_robot
 from robots.body import Pose2D
 from skills.helpers import MarkFailed
+from skills.place import DEFAULT_PREFERENCES, Place
 from skills.select import SelectTarget, UpdateTarget, target_score
 from skills.tabletop import to_record
 from tests.skills.fakes import bb_get, bb_set, make_context, make_info
@@ -122,3 +123,10 @@ def test_update_target_keeps_a_whole_view_over_a_close_up_that_is_cut():
     bb_set("/task/target", dict(old, truncated=True))
     u.tick_once()
     assert bb_get("/task/target")["class"] == "glass"
+
+
+def test_the_skill_listing_shows_defaults_made_by_a_factory():
+    params = {p["name"]: p for p in SelectTarget.describe()["params"]}
+    assert params["max_failures"]["default"] == 3
+    prefs = {p["name"]: p for p in Place.describe()["params"]}["preferences"]
+    assert prefs["default"] == DEFAULT_PREFERENCES and not prefs["required"]
