@@ -1,11 +1,11 @@
 name: pick
 description: >
-  Pick the target as the paper's team did: drive the base to where the arm reaches it with its class's grasp,
-  look again from close up and re-detect it, reach (pre-grasp, slow straight approach), close, lift, back off,
-  and check with the camera that it has left the table. A failed attempt is counted for that object and the
-  pick is tried again, at most 3 times in all (the paper's bound). Before the next attempt the robot looks for
-  the object again: where it was, else along the whole table (one that slipped in the lift may have fallen
-  elsewhere).
+  Pick the target as the paper's team did: drive the base to where the arm reaches it with its class's grasp, look
+  again from close up and re-detect it, reach (pre-grasp, slow straight approach), close, lift, hold still for a
+  moment above the table (an object that slips out then falls back onto it, not to the floor), back off, and check
+  with the camera that it has left the table. A failed attempt is counted for that object and the pick is tried
+  again, at most 3 times in all (the paper's bound). Before the next attempt the robot looks for the object again:
+  where it was, else along the whole table (one that slipped in the lift may have fallen elsewhere).
 inputs: [target]  # written by the including tree before the include runs
 root:
   retry:
@@ -27,6 +27,8 @@ root:
                 - reach: {target: target, grasp: grasp}
                 - grasp: {opening: opening}
                 - lift: {grasp: grasp}
+                - wait: {name: Let the grasp settle above the table, seconds: 1.0}
+                - holding: {name: Still holding it above the table}
                 - failure_is_success:
                     name: Back off if there is room
                     child:
