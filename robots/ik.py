@@ -277,8 +277,10 @@ class _Run:
         ptol: float,
         otol: float,
         damping: float,
+        scale: np.ndarray | None = None,
     ) -> None:
         self.s = solver
+        self.scale = scale  # per variable: steps are taken in x = scale * y, least squares in y
         self.target = target
         self.axis = axis
         self.ptol, self.otol = ptol, otol
@@ -319,6 +321,7 @@ class _Run:
         )
         local = pin.LOCAL if axis is None else pin.LOCAL_WORLD_ALIGNED
         lo_list, hi_list = lo.tolist(), hi.tolist()
+        scale = self.scale
         inner = np.inner
         if axis is not None:
             v0, v1, v2 = self.v.tolist()
@@ -377,9 +380,11 @@ class _Run:
                 if stall >= 5:
                     break
             lam = lam0 + LM_FACTOR * e2
-            M = inner(A, A)  # A A^T
+            As = A if scale is None else A * scale  # the Jacobian in the scaled variables
+            M = inner(As, As)  # A A^T
             M.flat[::7] += lam
-            xn = x + _solve1(M, err) @ A
+            step = _solve1(M, err) @ As
+            xn = x + (step if scale is None else step * scale)
             for v, a, b in zip(xn.tolist(), lo_list, hi_list, strict=True):  # cheaper than numpy on a few joints
                 if v < a or v > b:
                     # active set: joints the step pushes past a limit stop there, the others take up the rest
@@ -387,10 +392,11 @@ class _Run:
                     free = xc == xn
                     fixed = (xc - x) * ~free
                     rest = err - A @ fixed
-                    A = A * free
-                    M = inner(A, A)
+                    As = As * free
+                    M = inner(As, As)
                     M.flat[::7] += lam
-                    xn = _clip(x + fixed + _solve1(M, rest) @ A, lo, hi)
+                    step = _solve1(M, rest) @ As
+                    xn = _clip(x + fixed + (step if scale is None else step * scale), lo, hi)
                     break
             x = xn
             q[qsl] = x
@@ -460,6 +466,7 @@ def solve(
     base_weight: float = 1.0,
     damping: float = 1e-6,
     random_seed: int = 0,
+    joint_speeds: Mapping[str, float] | None = None,
 ) -> IKResult:
     """Joint values putting `frame` at `target`; see the module docstring.
 
@@ -472,6 +479,9 @@ def solve(
     - `max_iterations`: LM iterations per attempt; `restarts`: random restarts after the seeded attempts.
     - `base_bounds`: ((xmin, xmax), (ymin, ymax), (yawmin, yawmax)) for the base in planar mode.
     - `base_weight`: how strongly planar seeds prefer base poses near `base_seed` (1/m^2).
+    - `joint_speeds`: speed limits by joint name; with them each step moves the joints in proportion to their
+      speed (least squares in time, not in joint units), so a slow lifting torso moves little when the arm can
+      do the work. For short moves from the seed (straight-line paths); joints not named keep weight 1.
     Success means position error < `position_tolerance`, orientation error < `orientation_tolerance` and every
     joint within its limits (the solver never leaves them).
     """
@@ -517,7 +527,13 @@ def solve(
     else:
         q_base = robot.neutral
 
-    run = _Run(solver_view, tgt, axis, position_tolerance, orientation_tolerance, damping)
+    scale = None
+    if joint_speeds:
+        speeds = np.array([float(joint_speeds.get(n, 0.0)) for n in solver.names])
+        top = float(speeds.max()) if speeds.size else 0.0
+        if top > 0.0:
+            scale = np.where(speeds > 0.0, speeds / top, 1.0)
+    run = _Run(solver_view, tgt, axis, position_tolerance, orientation_tolerance, damping, scale)
     couplings = solver.couplings
     qsl = solver.qslice if solver.qslice is not None else solver.var
     best = None

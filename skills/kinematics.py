@@ -93,9 +93,17 @@ def solve_line(
     out: list[dict[str, float]] = []
     q = dict(seed)
     names = arm_joints(robot)
+    speeds = robot.profile.velocity_limits  # small steps in time: a slow torso moves little when the arm can
     for i in range(n + 1):
         p = start + (end - start) * (i / n)
-        q_new = solve_pose(robot, pose_matrix(p, rotation), q, free_axis=free_axis, what=f"{what} (point {i} of {n})")
+        q_new = solve_pose(
+            robot,
+            pose_matrix(p, rotation),
+            q,
+            free_axis=free_axis,
+            what=f"{what} (point {i} of {n})",
+            joint_speeds=speeds,
+        )
         if out:
             jump = max(abs(q_new[j] - q[j]) for j in names)
             if jump > max_joint_step:

@@ -181,3 +181,18 @@ def test_camera_intrinsics():
     k = robot.camera_intrinsics()
     assert (k.width, k.height) == (640, 480)
     assert k.fx == pytest.approx(320 / math.tan(1.047 / 2))
+
+
+def test_joint_speeds_let_the_fast_arm_do_a_short_move_instead_of_the_slow_torso():
+    tiago = load_robot("tiago")  # torso 0.07 m/s, arm joints 1.8-4.6 rad/s
+    seed = tiago.named_pose("pregrasp_high")
+    target = tiago.frame_pose(tiago.profile.grasp_frame, seed).copy()
+    target[2, 3] += 0.05  # 5 cm straight up
+    plain = tiago.solve_ik(target, seed=seed)
+    timed = tiago.solve_ik(target, seed=seed, joint_speeds=tiago.profile.velocity_limits)
+    assert plain.success and timed.success
+    assert abs(timed.joints["torso_lift_joint"] - seed["torso_lift_joint"]) < 0.2 * abs(
+        plain.joints["torso_lift_joint"] - seed["torso_lift_joint"]
+    )
+    reached = tiago.frame_pose(tiago.profile.grasp_frame, {**seed, **timed.joints})
+    assert np.linalg.norm(reached[:3, 3] - target[:3, 3]) < 1e-3
