@@ -7,8 +7,10 @@ Given an object record (`skills.tabletop`) and the robot's base pose, `plan_gras
   (the paper's yaw = 90 deg: the approach axis is horizontal, the fingers close horizontally across the glass);
 - dish and bowl: from above at the rim point nearest to the robot (the Pumas' minPoint.x edge), the approach
   axis pointing down and the fingers closing radially across the rim (roll = pitch = yaw = 0 in the paper);
-- cutlery: from above at its centroid, the fingers closing across its principal axis, i.e. the hand's roll
-  follows the axis, roll = atan2(e_y, e_x).
+- cutlery: from above, the fingers closing across its principal axis, i.e. the hand's roll follows the axis,
+  roll = atan2(e_y, e_x); where along the axis: the paper's centroid, moved by default to the middle of the
+  object's length (the centroid is pulled towards a spoon's or fork's wide head, and fingers closing on the
+  curved head let it slip; at the middle they close on the handle).
 
 Each plan also gives a pre-grasp pose `pregrasp_distance` back along the approach axis (above the object for
 top-down grasps, in front of it at the same height for the glass) from which the hand descends slowly.
@@ -60,6 +62,13 @@ class GraspGeometry(BaseModel):
     )
     cutlery_yaw_tolerance: float = Field(
         0.2, ge=0, description="cutlery: fingers may close this far off square to its axis (rad)"
+    )
+    cutlery_toward_middle: float = Field(
+        1.0,
+        ge=0,
+        le=1,
+        description="cutlery: share of the way from the centroid (pulled towards the wide head) to the middle "
+        "of its length where the fingers close (0: the centroid; 1: the middle, on the narrow handle)",
     )
     dish_tip_clearance: float = Field(
         0.008, ge=0, description="dish: finger tips this far above the table, clear of the plate's base (m)"
@@ -200,7 +209,9 @@ def plan_grasp(
         axis = np.asarray(record.get("axis", [1.0, 0.0]), dtype=float)
         axis3 = _unit(np.array([axis[0], axis[1], 0.0]))
         closing = _unit(np.cross(UP, axis3))  # across the principal axis
-        pos = np.array([centroid[0], centroid[1], top_down_z])
+        middle = np.asarray(record.get("center", centroid), dtype=float)
+        along = float(np.dot(middle[:2] - centroid[:2], axis3[:2])) * g.cutlery_toward_middle
+        pos = np.array([centroid[0] + along * axis3[0], centroid[1] + along * axis3[1], top_down_z])
         return GraspPlan(
             cls,
             pos,

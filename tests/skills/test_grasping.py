@@ -74,8 +74,19 @@ def test_cutlery_is_taken_from_above_with_roll_along_its_principal_axis(angle):
     roll = plan.paper_angles()[0]
     expected = math.atan2(e[1], e[0])  # the paper's equation (1), up to the gripper's half-turn symmetry
     assert math.isclose(math.cos(2 * (roll - expected)), 1.0, abs_tol=1e-9)
-    assert np.allclose(plan.position[:2], [0.8, 0.1])  # at its centroid
+    assert np.allclose(plan.position[:2], [0.8, 0.1])  # at its centroid (here also the middle of its length)
     assert plan.position[2] == pytest.approx(TABLE + 0.03 + GEO.tip_clearance)
+
+
+def test_cutlery_is_taken_at_the_middle_of_its_length_not_at_the_centroid_the_head_pulls_aside():
+    e = np.array([math.cos(0.5), math.sin(0.5)])
+    rec = _record("cutlery", "orange", (0.8, 0.1, TABLE + 0.004), size=(0.17, 0.03, 0.008), axis=tuple(e))
+    middle = np.array([0.8, 0.1]) + 0.02 * e + 0.005 * np.array([-e[1], e[0]])  # 2 cm towards the handle
+    rec["center"] = [float(middle[0]), float(middle[1]), TABLE + 0.004]
+    plan = plan_grasp(rec, BASE, TABLE, GEO, tip_depth=0.03)
+    assert np.allclose(plan.position[:2], np.array([0.8, 0.1]) + 0.02 * e)  # along the axis only
+    paper = plan_grasp(rec, BASE, TABLE, GraspGeometry(cutlery_toward_middle=0.0), tip_depth=0.03)
+    assert np.allclose(paper.position[:2], [0.8, 0.1])  # the paper's centroid
 
 
 @pytest.mark.parametrize("robot_name", ["hsr", "justina", "tiago"])
