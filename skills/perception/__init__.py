@@ -25,7 +25,8 @@ descending eigenvalue; `nearest_point` is the object point nearest the base orig
 angles: glass (0, 0, pi/2), approached parallel to the table; dish and bowl (0, 0, 0) from above at a rim point
 (use `nearest_point`); cutlery (atan2(e_y, e_x), 0, 0) of the principal in-plane axis, folded to (-pi/2, pi/2]:
 the paper's sign (the Pumas code used -atan2). `mask` is cropped to `bbox`. Detections come nearest first.
-A transparent glass with almost no depth is measured from its outline and the table plane (`from_silhouette`).
+A transparent glass with almost no depth is measured from its outline and the table plane (`from_silhouette`);
+the cells of the table top without depth go to the model's see-through colour (entries all `mode: glass`).
 
 Evaluation (`dishwasher perception-eval`): `evaluate(perception, [(frame, truth), ...]) -> ConfusionMatrix`,
 then `.save(out_dir)` (confusion.json / .csv / .png) and `.comparison_table()` beside the paper's figures.
@@ -47,8 +48,9 @@ Model YAML (`format: dishwasher-perception-model/1`):
       cutlery_ratio: {...}                          # cutlery below, glass above (minor/major XY)
       dish_height: {...}                            # dish below, bowl above (m)
       glass_depth_fraction: {...} | null            # transparent glass below
+      glass_radius: 0.034 | null                    # m, training glasses (places a glass whose foot is hidden)
     segmentation: {scale, close_kernel, dilate_kernel, min_pixels, join_gap, enclosed_fraction, blend_fraction,
-                   roi_margin, min_area, max_area}
+                   see_through_open, roi_margin, min_area, max_area}
     geometry: {grid_step, table_z_range, max_tilt_deg, ransac_iterations, inlier_distance, ...}
 """
 

@@ -6,8 +6,9 @@
 3. Cutlery against glass: cutlery is low AND elongated (small height, small XY ratio), glass otherwise.
 4. Dish against bowl: the height alone (a dish is flat, a bowl deep).
 5. The area range of the chosen class: outside it, the confidence is halved. Except that an object the split
-   calls a dish or bowl that is outside their area range, but cutlery-sized, flat and elongated, is cutlery (seen
-   nearer than in training, cutlery keeps all its depth points and crosses the split).
+   calls a dish or bowl that is outside its area range, but nearer (in log area) the cutlery range than the dish
+   and bowl ranges, flat and elongated, is cutlery (seen nearer than in training, cutlery keeps all its depth
+   points and crosses the split).
 
 Every threshold is learnt from labelled features: the midpoint of the gap between the two groups when they
 separate (geometric midpoint for areas), else the cut with the fewest balanced errors. The confidence of a
@@ -88,6 +89,7 @@ class Thresholds:
     cutlery_ratio: Split  # cutlery below, glass above (minor/major XY extent)
     dish_height: Split  # dish below, bowl above (m)
     glass_depth_fraction: Split | None = None  # transparent glass below; None when not separable in training
+    glass_radius: float | None = None  # m: median radius of the training glasses measured from their outline
 
     def area_bounds(self, slack: float = 2.0) -> tuple[float, float]:
         """Metric areas outside these cannot be any object (a speck, or a coloured wall)."""
@@ -99,6 +101,11 @@ class Thresholds:
         lo, hi = self.area[object_class]
         return lo <= area <= hi
 
+    def area_gap(self, object_class: str, area: float) -> float:
+        """How far `area` lies outside the class's area range, as a log ratio (0 inside)."""
+        lo, hi = self.area[object_class]
+        return max(math.log(lo / area), math.log(area / hi), 0.0) if area > 0 else math.inf
+
 
 def learn_thresholds(
     features_with_labels: Iterable[tuple[ObjectFeatures, str]], area_margin: float = 0.25
@@ -106,7 +113,8 @@ def learn_thresholds(
     """Learn every threshold from (features, true class) pairs of training scenes.
 
     Needs at least one object of every class; glass rows also teach the transparency rule, which is kept only
-    if the training glasses' depth fractions all lie below every other object's.
+    if the training glasses' depth fractions all lie below every other object's, and the glass radius (of those
+    measured from their outline).
     """
     by_class: dict[str, list[ObjectFeatures]] = {c: [] for c in CLASSES}
     for feat, label in features_with_labels:
@@ -130,6 +138,8 @@ def learn_thresholds(
     cut_h = learn_split(vals(small[0], "height"), vals(small[1], "height"))
     cut_r = learn_split(vals(small[0], "xy_ratio"), vals(small[1], "xy_ratio"))
     dish_h = learn_split(vals(["dish"], "height"), vals(["bowl"], "height"))
+    radii = [f.size[0] / 2 for f in by_class["glass"] if f.from_silhouette]
+    glass_radius = float(np.median(radii)) if radii else None
     glass_fraction = None
     gf = vals(["glass"], "depth_fraction")
     other = vals(["dish", "bowl", "cutlery"], "depth_fraction")
@@ -138,7 +148,7 @@ def learn_thresholds(
     for name, split in (("point split", point_area), ("dish/bowl height", dish_h)):
         if split.low >= split.high:
             raise ThresholdError(f"{name}: the training features do not separate the classes (medians reversed)")
-    return Thresholds(area, point_area, cut_h, cut_r, dish_h, glass_fraction)
+    return Thresholds(area, point_area, cut_h, cut_r, dish_h, glass_fraction, glass_radius)
 
 
 def classify(f: ObjectFeatures, th: Thresholds) -> tuple[str, float]:
@@ -163,7 +173,7 @@ def classify(f: ObjectFeatures, th: Thresholds) -> tuple[str, float]:
         c_sub = th.dish_height.confidence(f.height)
         if (
             not th.in_area(label, f.metric_area)
-            and th.in_area("cutlery", f.metric_area)
+            and th.area_gap("cutlery", f.metric_area) < min(th.area_gap(c, f.metric_area) for c in ("dish", "bowl"))
             and th.cutlery_height.is_low(f.height)
             and th.cutlery_ratio.is_low(f.xy_ratio)
         ):

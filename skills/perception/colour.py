@@ -155,6 +155,12 @@ class ColourModel:
         return list(dict.fromkeys(c.name for c in self.colours))
 
     @property
+    def see_through_names(self) -> list[str]:
+        """The colour names all of whose entries are see-through (mode `glass`, e.g. `clear`): objects of these
+        colours show what lies behind them and give almost no depth."""
+        return [n for n in self.colour_names if all(c.mode == "glass" for c in self.colours if c.name == n)]
+
+    @property
     def keys(self) -> list[str]:
         """The unique key of each entry (`name` or `name/mode`)."""
         return [c.key for c in self.colours]

@@ -7,12 +7,15 @@ axes in the table plane (2D PCA of the XY coordinates) and the normal, as in the
 
 An object whose depth is mostly missing (a transparent glass) is measured from its silhouette instead: the
 ray through its lowest image point meets the table at its front foot, its width gives the radius and its
-highest image point the height, as for an upright cylinder.
+highest image point the height, as for an upright cylinder. Depth read through the glass (from what stands behind
+it) is left out; when its foot is hidden behind another object, its width and the training glasses' radius give
+its range.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import cv2
@@ -246,9 +249,12 @@ class CameraTable:
 
 
 # A glass's depth points lie mostly on its near wall: the axis is ~0.8 radius beyond their median. Their estimate
-# replaces the foot ray's when the two disagree by more than 2.5 cm (an occluded foot).
+# replaces the foot ray's when the two disagree by more than 2.5 cm (an occluded foot). Points more than 2 cm
+# beyond the far wall the foot ray gives are something seen through the glass, not the glass.
 SIL_OFFSET = 0.8
 SIL_AGREE = 0.025
+SIL_BEHIND = 0.02
+SIL_MIN_POINTS = 10
 
 
 def measure(
@@ -258,11 +264,15 @@ def measure(
     scale: int,
     view: CameraTable,
     params: GeometryParams,
+    glass_radius: float | None = None,
+    foot_hidden: Callable[[], bool] | None = None,
 ) -> ObjectFeatures:
     """3D features of one object from its mask and the frame's depth (`view`: the frame and its table).
 
     `mask` is cropped to the object: its cell (i, j) covers the full-resolution pixels from
     (origin[0] + j * scale, origin[1] + i * scale), `scale` x `scale` of them; depth is read at that corner.
+    `glass_radius` (the training glasses') places an object measured from its silhouette without depth points by
+    its width when `foot_hidden()` says something stands in front of its bottom (asked only then; `_silhouette`).
     """
     plane = view.plane
     ox, oy = origin
@@ -337,7 +347,7 @@ def measure(
     else:
         raised = np.compress(tab[2] > 0.01, tab, axis=1)  # points on the object itself, not the table around it
         (centroid, center_point, nearest, height, radius, ref_depth) = _silhouette(
-            mask, origin, scale, view, raised if raised.shape[1] >= 10 else None
+            mask, origin, scale, view, raised, glass_radius, foot_hidden
         )
         vals = [radius * radius / 4.0, radius * radius / 4.0, height * height / 12.0]
         vecs_t = np.eye(3)
@@ -377,12 +387,23 @@ def _quantile(x: np.ndarray, q: float) -> float:
     return float(np.partition(x, k)[k])
 
 
-def _silhouette(mask, origin, scale: int, view: CameraTable, points: np.ndarray | None = None):
+def _silhouette(
+    mask,
+    origin,
+    scale: int,
+    view: CameraTable,
+    points: np.ndarray | None = None,
+    known_radius: float | None = None,
+    foot_hidden: Callable[[], bool] | None = None,
+):
     """Centroid, centre, nearest point, height, radius and depth of an upright cylinder fitting the outline.
 
     Worked in the table frame (table z = 0). The foot comes from the ray through the outline's lowest point, or,
     when a few depth points on the object exist (`points`, table frame, (3, N)), the axis from their median
-    position: that survives an occluded foot. The height comes from the ray through the outline's top.
+    position: that survives an occluded foot. Points beyond the far wall of the foot ray's cylinder are seen
+    through the glass and left out. The height comes from the ray through the outline's top. When the foot is
+    hidden (`foot_hidden()`: behind another object) and no depth points are left, the axis lies on the ray through
+    the outline's centre, at the range at which a cylinder of `known_radius` looks as wide as its widest rows.
     """
     ox, oy = origin
     half = (scale - 1) / 2
@@ -400,24 +421,46 @@ def _silhouette(mask, origin, scale: int, view: CameraTable, points: np.ndarray 
         a, b = (u - view.cx) / view.fx, (v - view.cy) / view.fy
         return tuple(float(a * m[0, i] + b * m[1, i] + m[2, i]) for i in range(3))
 
-    dbx, dby, dbz = ray(ox + (cb[0] + cb[-1]) / 2 * scale + half, oy + r_bot * scale + 2 * half)
+    u_bot = ox + float(cb[0] + cb[-1]) / 2 * scale + half
+    dbx, dby, dbz = ray(u_bot, oy + r_bot * scale + 2 * half)
+    z_per_d = _depth_per_diameter(view, u_bot, width_px)
     # the foot: where the bottom ray meets the table (if it never does, a point 1 m along the ray)
     t = -tz / dbz if dbz < 0 else 1.0
     fx_, fy_ = tx + t * dbx, ty + t * dby
-    radius = max(width_px * t / view.fx / 2.0, 0.005)
+    radius = max(t / z_per_d / 2.0, 0.005)
     norm = math.hypot(dbx, dby) or 1.0
     ax, ay = dbx / norm, dby / norm  # away from the camera, along the table
     bx, by = fx_ + radius * ax, fy_ + radius * ay
-    if points is not None:
+
+    def axis_of(pts: np.ndarray) -> tuple[float, float, float]:
         # points on the walls (near outer wall, far inner wall): their median lies close to the axis
-        k = points.shape[1] // 2
-        px_, py_ = float(np.partition(points[0], k)[k]), float(np.partition(points[1], k)[k])
+        k = pts.shape[1] // 2
+        px_, py_ = float(np.partition(pts[0], k)[k]), float(np.partition(pts[1], k)[k])
         depth_c = (px_ - tx) * m[2, 0] + (py_ - ty) * m[2, 1] + (0.0 - tz) * m[2, 2]
-        r_pts = max(width_px * float(depth_c) / view.fx / 2.0, 0.005)
+        r_pts = max(float(depth_c) / z_per_d / 2.0, 0.005)
         # most depth points lie on the near wall: the axis is about a radius further away
-        px_, py_ = px_ + SIL_OFFSET * r_pts * ax, py_ + SIL_OFFSET * r_pts * ay
-        if dbz >= 0 or math.hypot(px_ - bx, py_ - by) > SIL_AGREE:  # the foot is hidden or missing
+        return px_ + SIL_OFFSET * r_pts * ax, py_ + SIL_OFFSET * r_pts * ay, r_pts
+
+    if points is not None and points.shape[1] < SIL_MIN_POINTS:
+        points = None
+    if points is not None:
+        px_, py_, r_pts = axis_of(points)
+        if dbz < 0 and math.hypot(px_ - bx, py_ - by) > SIL_AGREE:
+            # they disagree with the foot: first drop what is seen through the glass, beyond its far wall
+            beyond = np.array([ax, ay]) @ points[:2] >= fx_ * ax + fy_ * ay + 2 * radius + SIL_BEHIND
+            points = np.compress(~beyond, points, axis=1) if np.count_nonzero(~beyond) >= SIL_MIN_POINTS else None
+            if points is not None:
+                px_, py_, r_pts = axis_of(points)
+        if points is not None and (dbz >= 0 or math.hypot(px_ - bx, py_ - by) > SIL_AGREE):  # the foot is hidden
             bx, by, radius = px_, py_, r_pts
+    if points is None and known_radius is not None and foot_hidden is not None and foot_hidden():
+        # the widest rows are the ones seen whole (a tumbler's rim); the outline's centre lies on the axis
+        my, mx = np.nonzero(mask)
+        u = ox + float(mx.mean()) * scale + half
+        cx_, cy_, _ = ray(u, oy + float(my.mean()) * scale + half)
+        k = int(0.9 * (widths.size - 1))
+        depth_c = 2.0 * known_radius * _depth_per_diameter(view, u, float(np.partition(widths, k)[k]) * scale)
+        bx, by, radius = tx + depth_c * cx_, ty + depth_c * cy_, known_radius  # rays have unit optical depth
     # height: where the top ray passes closest to the vertical line through the far rim
     rx, ry = bx + radius * ax, by + radius * ay
     dx, dy, dz = ray(ox + (ct[0] + ct[-1]) / 2 * scale + half, float(oy + r_top * scale))
@@ -440,6 +483,12 @@ def _silhouette(mask, origin, scale: int, view: CameraTable, points: np.ndarray 
     centroid, nearest = view.plane.to_base(pts)
     ref_depth = float((bx - tx) * m[2, 0] + (by - ty) * m[2, 1] + (h / 2 - tz) * m[2, 2])
     return centroid, centroid.copy(), nearest, h, radius, ref_depth
+
+
+def _depth_per_diameter(view: CameraTable, u: float, width_px: float) -> float:
+    """Optical depth per metre of diameter of an upright cylinder `width_px` wide about image column `u`: seen
+    a = (u - cx) / fx off-axis, a cylinder of radius r at depth z is 2 r fx sqrt(1 + a^2) / z pixels wide."""
+    return view.fx * math.hypot(1.0, (u - view.cx) / view.fx) / width_px
 
 
 def _away(v: np.ndarray, n: np.ndarray) -> np.ndarray:

@@ -83,6 +83,7 @@ class PerceptionModel:
                 "cutlery_ratio": split(th.cutlery_ratio),
                 "dish_height": split(th.dish_height),
                 "glass_depth_fraction": split(th.glass_depth_fraction),
+                "glass_radius": None if th.glass_radius is None else _r(th.glass_radius),
             }
         return doc
 
@@ -310,6 +311,7 @@ def _thresholds(d, path, w: _Where) -> Thresholds:
     if extra:
         w.fail(path + ("area",), f"unknown classes {sorted(extra)}; the classes are {', '.join(CLASSES)}")
     gdf = d.get("glass_depth_fraction")
+    radius = d.get("glass_radius")
     return Thresholds(
         area,
         _split(_get(d, path + ("point_area",), w), path + ("point_area",), w),
@@ -317,6 +319,7 @@ def _thresholds(d, path, w: _Where) -> Thresholds:
         _split(_get(d, path + ("cutlery_ratio",), w), path + ("cutlery_ratio",), w),
         _split(_get(d, path + ("dish_height",), w), path + ("dish_height",), w),
         None if gdf is None else _split(gdf, path + ("glass_depth_fraction",), w),
+        None if radius is None else _number(radius, path + ("glass_radius",), w, 0.001, 1.0),
     )
 
 

@@ -2,8 +2,9 @@
 
 Per frame: the table plane by RANSAC on a sparse depth grid; the table's image region (ROI, raised by the
 tallest object) and its colour (white balance); colour labels of the ROI at 1/scale resolution through the
-model's lookup table; segmentation; a depth-dependent area check; 3D features of the masked pixels only; the
-paper's classification; the `ObjectInfo` message with class-specific grasp angles and the priority constant.
+model's lookup table, the table-top cells without depth going to a see-through colour (a clear glass);
+segmentation; a depth-dependent area check; 3D features of the masked pixels only; the paper's classification;
+the `ObjectInfo` message with class-specific grasp angles and the priority constant.
 
 An optional `ignore_mask` (full resolution, True = not the scene, e.g. the robot's own arm projected from its
 kinematics) takes pixels out of the segmentation; an object whose mask touches it, the image border or the edge
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -33,13 +35,14 @@ from skills.perception.geometry import (
 )
 from skills.perception.model import ModelError, PerceptionModel
 from skills.perception.objects import PRIORITY, ObjectInfo
-from skills.perception.segmentation import SegmentationParams, Segmenter
+from skills.perception.segmentation import SegmentationParams, Segmenter, foot_hidden
 
 if TYPE_CHECKING:  # only for annotations: the library needs no robot code at run time
     from robots.body import CameraFrame
 
 
 IGNORED = 255  # label of the pixels an ignore mask takes out (never a colour index)
+SEE_THROUGH_BRIGHT = 1.1  # a cell without depth brighter than this times the table (brightest channel) is a highlight
 
 
 class FrameError(ValueError):
@@ -55,6 +58,7 @@ class TableView:
     table_rgb: np.ndarray | None
     table_pixels: tuple[np.ndarray, np.ndarray]  # (v, u) of the grid samples on the table
     outline: np.ndarray | None = None  # convex hull (N, 1, 2) float32 of those samples in table-frame XY
+    outline_px: np.ndarray | None = None  # that outline on the table projected into the image: (u, v) rows
 
     def on_table(self, point: np.ndarray, margin: float = 0.05) -> bool:
         """Whether a base-frame point lies over the seen table (within `margin` m of its outline)."""
@@ -93,7 +97,10 @@ class Perception:
     def __init__(self, model: PerceptionModel | str | Path, table_height: float | None = None):
         self.model = model if isinstance(model, PerceptionModel) else PerceptionModel.load(model)
         self.table_height = table_height
-        self.segmenter = Segmenter(self.model.colours.colour_names, self.model.segmentation)
+        names = self.model.colours.colour_names
+        self.segmenter = Segmenter(names, self.model.segmentation)
+        see_through = self.model.colours.see_through_names
+        self._see_through = names.index(see_through[0]) + 1 if len(see_through) == 1 else None  # its label
         self.last_view: TableView | None = None
         self._rays: dict = {}
 
@@ -112,6 +119,36 @@ class Perception:
             crop = cv2.resize(crop, ((x1 - x0) // s, (y1 - y0) // s), interpolation=cv2.INTER_NEAREST)
         return self.model.colours.label_image(crop, self.model.colours.gains(view.table_rgb))
 
+    def label_see_through(self, labels: np.ndarray, frame: CameraFrame, view: TableView) -> None:
+        """Give the uncoloured cells of the table top without depth to the see-through colour (in place).
+
+        A clear glass shows the table through it, so under some lights no pixel of it falls in its colour range,
+        but it gives almost no depth (the Pumas rule, pumas_and_rulebook §1.2) where the bare table gives depth
+        everywhere. Holes thinner than `see_through_open` (depth edges) and cells brighter than the table (a
+        highlight on a glossy object, which blinds the depth sensor too) are left out. Only for a model with one
+        see-through colour (a hole does not tell several apart).
+        """
+        if self._see_through is None or view.outline_px is None:
+            return
+        x0, y0 = view.roi[:2]
+        s = self.model.segmentation.scale
+        h, w = labels.shape
+        hole = np.zeros((h, w), dtype=np.uint8)
+        cv2.fillConvexPoly(hole, np.round((view.outline_px - (x0, y0)) / s).astype(np.int32), 1)
+        hole &= labels == 0
+        hole &= ~(frame.depth[y0 : y0 + h * s : s, x0 : x0 + w * s : s] > 0)  # at the cells' corners; NaN: none
+        k = self.model.segmentation.see_through_open
+        if k > 1:
+            hole = cv2.morphologyEx(hole, cv2.MORPH_OPEN, np.ones((k, k), np.uint8))
+        cells = cv2.findNonZero(hole)
+        if cells is None:
+            return
+        xs, ys = cells.reshape(-1, 2).T
+        if view.table_rgb is not None:  # brighter than the table: a highlight, which blinds the depth sensor too
+            dull = frame.rgb[y0 + ys * s, x0 + xs * s].max(axis=1) <= SEE_THROUGH_BRIGHT * view.table_rgb.max()
+            xs, ys = xs[dull], ys[dull]
+        labels[ys, xs] = self._see_through
+
     def features(self, frame: CameraFrame, ignore_mask: np.ndarray | None = None) -> list[ObjectFeatures]:
         """Segment the frame and measure every object (no classification): the training input.
 
@@ -127,6 +164,7 @@ class Perception:
         if x1 - x0 < 2 or y1 - y0 < 2:
             return []
         labels = self.labels(frame, view)
+        self.label_see_through(labels, frame, view)
         s = self.model.segmentation.scale
         ignored = _label_mask(ignore_mask, view.roi, s) if ignore_mask is not None else None
         if ignored is not None:
@@ -135,6 +173,7 @@ class Perception:
         th = self.model.thresholds
         sp = self.model.segmentation
         a_lo, a_hi = th.area_bounds() if th is not None else (sp.min_area, sp.max_area)
+        glass_radius = th.glass_radius if th is not None else None
         plane = view.plane
         geo = CameraTable(frame, plane)
         depth = frame.depth
@@ -154,7 +193,16 @@ class Perception:
             z_ref = geo.table_depth(ox + mask.shape[1] * s / 2, oy + mask.shape[0] * s / 2)
             if math.isfinite(z_ref) and not a_lo <= inst.pixels * s * s * z_ref**2 / (k.fx * k.fy) <= a_hi:
                 continue
-            f = measure(inst.colour, mask, (ox, oy), s, geo, self.model.geometry)
+            f = measure(
+                inst.colour,
+                mask,
+                (ox, oy),
+                s,
+                geo,
+                self.model.geometry,
+                glass_radius,
+                partial(foot_hidden, inst, labels),
+            )
             if not view.on_table(f.center_point):
                 continue
             f.mask = _full_mask(mask, s)
@@ -257,17 +305,16 @@ def find_table(
     front = cam[2] > 0.05
     m = sp.roi_margin + gp.grid_step
     s = sp.scale
-    if front.any():
-        lu = k.fx * cam[0, front] / cam[2, front] + k.cx
-        lv = k.fy * cam[1, front] / cam[2, front] + k.cy
-        lu, lv = np.concatenate([lu, tu]), np.concatenate([lv, tv])
-    else:
-        lu, lv = tu.astype(float), tv.astype(float)
+    lu = k.fx * cam[0, front] / cam[2, front] + k.cx
+    lv = k.fy * cam[1, front] / cam[2, front] + k.cy
+    n_top = int(np.count_nonzero(front[: corners.shape[0]]))  # the front corners on the table come first
+    outline_px = np.column_stack([lu[:n_top], lv[:n_top]]) if n_top >= 3 else None
+    lu, lv = np.concatenate([lu, tu]), np.concatenate([lv, tv])
     x0 = int(np.clip(lu.min() - m, 0, w)) // s * s
     y0 = int(np.clip(lv.min() - m, 0, h)) // s * s
     x1 = int(np.clip(lu.max() + m, 0, w)) // s * s
     y1 = int(np.clip(lv.max() + m, 0, h)) // s * s
-    return TableView(plane, (x0, y0, x1, y1), table_rgb, (tv, tu), outline)
+    return TableView(plane, (x0, y0, x1, y1), table_rgb, (tv, tu), outline, outline_px)
 
 
 def training_sample(

@@ -31,6 +31,8 @@ class SegmentationParams:
     join_gap: int = 4  # hulls of one colour closer than this (px) are one object broken by a highlight
     enclosed_fraction: float = 0.8  # a blob whose ring lies this much inside another object's hull merges
     blend_fraction: float = 0.35  # ... or inside several hulls, when at most this size of the main container
+    see_through_open: int = 3  # opening (px) of the depth holes given to a see-through colour: thinner holes are
+    # depth edges, not a glass
     roi_margin: int = 8  # px (full resolution) around the table region
     min_area: float = 3e-4  # m^2: objects outside [min_area, max_area] are dropped while no thresholds are
     max_area: float = 0.25  # learnt (after that the class area ranges set the bounds)
@@ -50,6 +52,17 @@ class Instance:
     def __post_init__(self) -> None:
         if self.pixels < 0:
             self.pixels = int(np.count_nonzero(self.mask))
+
+
+def foot_hidden(inst: Instance, labels: np.ndarray, rows: int = 3) -> bool:
+    """Whether, under most of an instance's bottom outline, the next `rows` cells hold another label: an object
+    (or an ignored region) in front hides its foot."""
+    x, y, w, h = inst.box
+    cols = np.flatnonzero(inst.mask.any(axis=0))
+    low = y + h - 1 - np.argmax(inst.mask[::-1, cols], axis=0)  # the lowest mask row of each column
+    below = np.minimum(low[None, :] + np.arange(1, rows + 1)[:, None], labels.shape[0] - 1)
+    lab = labels[below, x + cols[None, :]]
+    return bool(np.mean(((lab != 0) & (lab != inst.label)).any(axis=0)) > 0.5)
 
 
 def _kernel(size: int) -> np.ndarray | None:

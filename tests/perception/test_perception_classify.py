@@ -166,3 +166,24 @@ def test_cutlery_with_all_its_depth_points_is_still_cutlery(thresholds):
     # a dish-sized flat object stays a dish, and a cutlery-sized round one is not made cutlery
     assert classify(feat(metric_area=0.03, point_area=0.03, height=0.007, xy_ratio=0.15), thresholds)[0] == "dish"
     assert classify(feat(metric_area=0.004, point_area=0.02, height=0.007, xy_ratio=0.9), thresholds)[0] == "dish"
+
+
+def test_cutlery_just_above_its_area_range_is_still_cutlery(thresholds):
+    # a lower view than in training: cutlery with all its depth, its area a little above the learnt range, yet far
+    # below the dish and bowl ranges
+    hi = thresholds.area["cutlery"][1]
+    assert hi * 1.3 < min(thresholds.area["bowl"][0], thresholds.area["dish"][0])
+    spoon = feat(metric_area=hi * 1.2, point_area=0.02, height=0.007, xy_ratio=0.15)
+    assert not thresholds.point_area.is_low(spoon.point_area) and not thresholds.in_area("cutlery", spoon.metric_area)
+    assert classify(spoon, thresholds)[0] == "cutlery"
+    assert thresholds.area_gap("cutlery", hi * 1.2) == pytest.approx(math.log(1.2))
+    assert thresholds.area_gap("cutlery", hi) == 0.0
+
+
+def test_glass_radius_is_learnt_from_the_glasses_measured_by_their_outline(thresholds):
+    assert thresholds.glass_radius is None  # no training glass was measured from its outline
+    rows = [
+        (dataclasses.replace(f, from_silhouette=True, size=np.array([0.07, 0.07, 0.12])) if c == "glass" else f, c)
+        for f, c in training_rows(np.random.default_rng(0))
+    ]
+    assert learn_thresholds(rows).glass_radius == pytest.approx(0.035)

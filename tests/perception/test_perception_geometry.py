@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from skills.perception import GeometryParams, GroundTruthObject, TablePlane, find_table, match_detections
-from skills.perception.geometry import fit_plane_ransac
+from skills.perception.geometry import CameraTable, fit_plane_ransac, measure
 
 
 def plane_points(rng, tilt_deg=2.0, height=0.75, n=3000):
@@ -132,3 +132,52 @@ def test_pca_frame_and_nearest_point(matched):
         k = sc.frame.intrinsics
         assert np.isclose(f.metric_area, f.pixel_area * f.depth**2 / (k.fx * k.fy))
         assert np.isclose(f.point_area, f.metric_area * f.depth_fraction)
+
+
+def glass_view(scene):
+    """(index, its full-resolution mask, the frame's CameraTable) of the first glass of a scene."""
+    j = next(i for i, o in enumerate(scene.objects) if o.object_class == "glass")
+    view = find_table(scene.frame)
+    return j, scene.instance == j, CameraTable(scene.frame, view.plane)
+
+
+def measure_mask(mask, geo, **kw):
+    """`measure` on a full-resolution mask (label scale 1), cropped to its box."""
+    ys, xs = np.nonzero(mask)
+    x0, y0 = int(xs.min()), int(ys.min())
+    crop = mask[y0 : ys.max() + 1, x0 : xs.max() + 1]
+    return measure("red", crop, (x0, y0), 1, geo, GeometryParams(), **kw)
+
+
+def test_depth_seen_through_a_glass_does_not_move_it(scenes):
+    sc = scenes[0]
+    j, mask, geo = glass_view(sc)
+    depth = np.full_like(sc.frame.depth, np.nan)
+    ys, xs = np.nonzero(mask)
+    rng = np.random.default_rng(3)
+    for v, u in zip(ys, xs, strict=True):
+        z = geo.table_depth(u, v, lift=0.02)  # something 2 cm high behind the glass, seen through it
+        if math.isfinite(z) and z > sc.frame.depth[v, u] + 0.1 and rng.random() < 0.15:
+            depth[v, u] = z
+    frame = type(sc.frame)(sc.frame.rgb, depth, sc.frame.intrinsics, sc.frame.camera_pose, 0.0)
+    f = measure_mask(mask, CameraTable(frame, geo.plane))
+    assert f.from_silhouette and f.point_count >= 10  # enough to have moved it
+    assert np.hypot(*(f.centroid[:2] - sc.truth[j].position[:2])) < 0.03
+
+
+def test_a_glass_with_a_hidden_foot_is_placed_by_its_width(scenes):
+    sc = scenes[0]
+    j, mask, geo = glass_view(sc)
+    rows = np.flatnonzero(mask.any(axis=1))
+    top = mask.copy()
+    top[rows[0] + (rows[-1] - rows[0]) // 2 :] = False  # the lower half hidden behind something in front
+    blind = type(sc.frame)(
+        sc.frame.rgb, np.full_like(sc.frame.depth, np.nan), sc.frame.intrinsics, sc.frame.camera_pose, 0.0
+    )
+    geo = CameraTable(blind, geo.plane)
+    radius = sc.objects[j].radius
+    by_width = measure_mask(top, geo, glass_radius=radius, foot_hidden=lambda: True)
+    by_foot = measure_mask(top, geo, glass_radius=radius, foot_hidden=lambda: False)
+    assert by_width.from_silhouette and by_width.size[0] == pytest.approx(2 * radius)
+    error = [float(np.hypot(*(f.centroid[:2] - sc.truth[j].position[:2]))) for f in (by_width, by_foot)]
+    assert error[0] < 0.03 < error[1]

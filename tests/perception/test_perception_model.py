@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import yaml
@@ -74,3 +76,12 @@ def test_model_without_thresholds_loads(model, tmp_path):
     doc["thresholds"] = None
     loaded = PerceptionModel.load(_write(tmp_path, yaml.safe_dump(doc, sort_keys=False)))
     assert loaded.thresholds is None
+
+
+def test_glass_radius_round_trip(model, tmp_path):
+    m = PerceptionModel(
+        model.colours, dataclasses.replace(model.thresholds, glass_radius=0.0365), model.segmentation, model.geometry
+    )
+    again = PerceptionModel.load(m.save(tmp_path / "r.yaml"))
+    assert again.thresholds.glass_radius == pytest.approx(0.0365)
+    assert again.thresholds == m.thresholds

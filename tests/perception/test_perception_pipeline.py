@@ -10,6 +10,8 @@ import pytest
 
 from skills.perception import (
     PRIORITY,
+    ColourModel,
+    ColourRanges,
     FrameError,
     GroundTruthObject,
     ModelError,
@@ -143,3 +145,42 @@ def test_training_from_rendered_scenes(tmp_path):
     m = match_detections(objs, truth_of(sc))
     right = sum(objs[i].object_class == sc.truth[j].object_class for i, j in m.pairs)
     assert right >= len(sc.truth) - 1
+
+
+def clear_glass_scene(scene):
+    """The scene with its first glass made clear: its pixels take the table's colour (slightly brighter), so no
+    colour range claims them; its depth stays mostly missing. Returns the frame and the glass's index."""
+    j = next(i for i, o in enumerate(scene.objects) if o.object_class == "glass")
+    rgb = scene.frame.rgb.copy()
+    table = np.median(rgb[scene.table_mask], axis=0)
+    rgb[scene.instance == j] = np.clip(table * 1.05, 0, 255).astype(np.uint8)
+    return type(scene.frame)(rgb, scene.frame.depth, scene.frame.intrinsics, scene.frame.camera_pose, 0.0), j
+
+
+@pytest.fixture(scope="module")
+def with_clear(model):
+    """The shipped model plus a see-through colour `clear` whose range matches no pixel of the scenes."""
+    ranges = {"rgb": np.array([[0, 0], [255, 255], [0, 0]]), "hsv": np.zeros((3, 2), int), "hls": np.zeros((3, 2), int)}
+    clear = ColourRanges("clear", ("rgb",), ranges, (220, 220, 200), mode="glass")
+    colours = ColourModel([*model.colours.colours, clear], model.colours.lut_bits, model.colours.reference_rgb)
+    return Perception(PerceptionModel(colours, model.thresholds, model.segmentation, model.geometry, name="clear"))
+
+
+def test_a_clear_glass_is_found_by_its_missing_depth(with_clear, scenes):
+    assert with_clear.model.colours.see_through_names == ["clear"]
+    for sc in scenes:
+        frame, j = clear_glass_scene(sc)
+        objs = with_clear.detect(frame)
+        truth = truth_of(sc)
+        truth[j] = GroundTruthObject("glass", "clear", truth[j].position)
+        m = match_detections(objs, truth)
+        # no spurious glass either: a highlight on a glossy dish (scene 102) blinds the depth sensor too
+        assert not m.missed and not m.spurious, [o.to_dict() for o in objs]
+        glass = next(objs[i] for i, k in m.pairs if k == j)
+        assert glass.object_class == "glass"
+        assert np.hypot(*(glass.centroid[:2] - truth[j].position[:2])) < 0.03
+        # with the table's depth where the glass stands, nothing is there to find
+        d = frame.depth.copy()
+        d[sc.instance == j] = np.nanmedian(frame.depth[sc.table_mask])
+        full = type(frame)(frame.rgb, d, frame.intrinsics, frame.camera_pose, 0.0)
+        assert all(o.colour != "clear" for o in with_clear.detect(full))

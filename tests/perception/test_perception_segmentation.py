@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from skills.perception.segmentation import SegmentationParams, Segmenter
+from skills.perception.segmentation import SegmentationParams, Segmenter, foot_hidden
 
 NAMES = ["red", "green", "blue"]
 
@@ -101,3 +101,16 @@ def test_pixel_counts_match_masks():
     for inst in seg().segment(labels):
         assert inst.pixels == np.count_nonzero(inst.mask)
         assert inst.mask.shape == (inst.box[3], inst.box[2])
+
+
+def test_foot_hidden_by_an_object_in_front():
+    labels = np.zeros((120, 160), np.uint8)
+    labels[20:60, 40:70] = 3  # a glass standing on the table
+    labels[20:60, 100:130] = 3  # another one, behind a green bowl
+    disc(labels, (115, 75), 22, 2)
+    insts = sorted(seg().segment(labels), key=lambda i: i.box[0])
+    glass_free, bowl, glass_behind = insts
+    assert (glass_free.colour, bowl.colour, glass_behind.colour) == ("blue", "green", "blue")
+    assert not foot_hidden(glass_free, labels)
+    assert foot_hidden(glass_behind, labels)
+    assert not foot_hidden(bowl, labels)

@@ -53,19 +53,19 @@ colour:
     cov_rgb: [[2931.8, 1359.03, 241.46], [1359.03, 685.61, 157.44], [241.46, 157.44, 79.9]]
 thresholds:
   area:
-    glass: [0.00629603, 0.0119201]
+    glass: [0.00606719, 0.0118885]
     dish: [0.0147461, 0.0304832]
     bowl: [0.00895393, 0.017772]
-    cutlery: [0.000800956, 0.00328966]
+    cutlery: [0.000800088, 0.00328966]
   point_area:
     threshold: 0.00322517
-    low: 0.00124457
+    low: 0.00124394
     high: 0.0193143
     errors: 0
   cutlery_height:
-    threshold: 0.0545803
+    threshold: 0.0539231
     low: 0.00905924
-    high: 0.105004
+    high: 0.106111
     errors: 0
   cutlery_ratio:
     threshold: 0.703262
@@ -78,6 +78,7 @@ thresholds:
     high: 0.0641172
     errors: 0
   glass_depth_fraction: null
+  glass_radius: 0.0342291
 segmentation:
   scale: 2
   close_kernel: 5
@@ -86,6 +87,7 @@ segmentation:
   join_gap: 4
   enclosed_fraction: 0.8
   blend_fraction: 0.35
+  see_through_open: 3
   roi_margin: 8
   min_area: 0.0003
   max_area: 0.25
