@@ -49,14 +49,11 @@ root:
                                         file: subtrees/place.yaml
                                         remap: {target: /task/target, grasp: /task/grasp}
                               - sequence:
-                                  name: Give up on this one
+                                  name: Give up on this one  # both subtrees have backed out already
                                   children:
                                     - failure_is_success:
                                         child:
                                           open_gripper: {name: Let go}
-                                    - failure_is_success:
-                                        child:
-                                          move_base: {name: Step away, dx: -0.25}
                                     - failure_is_success:
                                         child:
                                           move_arm: {name: Arm tucked, pose: home, lift_first: 0.1, back_off: 0.25}
