@@ -2,7 +2,8 @@
 
 `place` picks the first placing region of a preference list (per kind: tableware or cutlery) where the arm can
 reach a free spot by IK from where the robot stands (optionally after a small base move found by whole-body
-IK), spreads the objects placed in one region over a grid of spots, lowers the object slowly until its bottom is
+IK; in a region, a spot on top of an earlier object only when no free one is reachable), spreads the objects
+placed in one region over a grid of spots, lowers the object slowly until its bottom is
 `release_gap` above the region's floor, opens, and draws the hand back up.
 """
 
@@ -114,10 +115,12 @@ class Place(ActionSkill):
         q = current_joints(self.robot, self.body)
         held = held_object(grasp, target, float(self.body.gripper.opening()))
         plan = step = None
-        for on_top in (False, True):  # a free spot, even after a base move, before one on top of another object
-            plan = self.find(names, held, odom, q, on_top)
+        # region by region: a free spot, even after a base move, before one on top of an earlier object
+        options = [(name, on_top) for name in names for on_top in (False, True)]
+        for name, on_top in options:
+            plan = self.find([name], held, odom, q, on_top)
             if plan is None and prm.base_adjust > 0:
-                step = self.find_with_base(names, held, odom, q, on_top)
+                step = self.find_with_base([name], held, odom, q, on_top)
             if plan is not None or step is not None:
                 break
         if plan is None and step is not None:

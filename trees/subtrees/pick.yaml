@@ -62,7 +62,7 @@ root:
                           - sequence:
                               name: Anywhere on the table
                               children:
-                                - move_arm: {name: Arm tucked to look, pose: home, lift_first: 0.05}
+                                - move_arm: {name: Arm tucked to look, pose: home, lift_first: 0.05, back_off: 0.25}
                                 - navigate_to: {name: Back to the table to look, place: table}
                                 - failure_is_success:
                                     child:
