@@ -2,8 +2,8 @@
 
 `place` picks the first placing region of a preference list (per kind: tableware or cutlery) where the arm can
 reach a free spot by IK from where the robot stands (optionally after a small base move found by whole-body
-IK; in a region, a spot on top of an earlier object only when no free one is reachable), spreads the objects
-placed in one region over a grid of spots, lowers the object slowly until its bottom is
+IK; in a region, a spot on top of an earlier object only when no free one is reachable there), spreads the
+objects placed in one region over a grid of spots, lowers the object slowly until its bottom is
 `release_gap` above the region's floor, opens, and draws the hand back up.
 """
 
@@ -46,6 +46,11 @@ UP = np.array([0.0, 0.0, 1.0])
 PLACEMENTS_KEY = "placements"
 DEFAULT_SPACING = {"tableware": 0.03, "cutlery": 0.04}  # m between rims; cutlery (no rim) between centres
 DEFAULT_PREFERENCES = {"tableware": ["lower_rack", "rack", "upper_rack", "tray"], "cutlery": ["basket", "tray"]}
+
+
+def _budget(candidates: list[Spot], n: int) -> list[Spot]:
+    """The first `n` free spots, then the first `n` on top of an earlier placement: each gets its IK tries."""
+    return [s for s in candidates if not s.on_top][:n] + [s for s in candidates if s.on_top][:n]
 
 
 def kind_of(object_class: str) -> str:
@@ -114,15 +119,10 @@ class Place(ActionSkill):
         odom = self.body.odometry()
         q = current_joints(self.robot, self.body)
         held = held_object(grasp, target, float(self.body.gripper.opening()))
-        plan = step = None
-        # region by region: a free spot, even after a base move, before one on top of an earlier object
-        options = [(name, on_top) for name in names for on_top in (False, True)]
-        for name, on_top in options:
-            plan = self.find([name], held, odom, q, on_top)
-            if plan is None and prm.base_adjust > 0:
-                step = self.find_with_base([name], held, odom, q, on_top)
-            if plan is not None or step is not None:
-                break
+        plan = self.find(names, held, odom, q)
+        step = None
+        if plan is None and prm.base_adjust > 0:
+            step = self.find_with_base(names, held, odom, q)
         if plan is None and step is not None:
             lift = self.clear_for_base_move(q, odom, step.base)
             if lift is None:
@@ -150,7 +150,7 @@ class Place(ActionSkill):
                     clear=self._clear(step.region, now),
                 )
             except PlanningError:
-                plan = self.find(names, held, now, current_joints(self.robot, self.body), step.spot.on_top)
+                plan = self.find(names, held, now, current_joints(self.robot, self.body))
         if plan is None:
             firsts = {}
             for w in self._why:
@@ -329,22 +329,21 @@ class Place(ActionSkill):
             {**q, **self.robot.named_pose(p)} for p in ("pregrasp_high", "home") if p in self.robot.profile.named_poses
         ]
 
-    def find(self, names: list[str], held: Held, odom: Pose2D, q: dict, on_top: bool = False) -> PlacePlan | None:
-        """The first reachable placement, regions in order, from `odom` with the arm at `q`, among the free spots
-        (`on_top`: those on top of an earlier placement); None if none."""
+    def find(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
+        """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none."""
         prm = self.params
         self._palm = palm_offset(self.robot, q)
         rot = grasp_frame_pose(self.robot, q)[:3, :3]
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
-            candidates = [s for s in self._spots(name, held, q, odom) if s.on_top == on_top]
-            if not candidates and not on_top:
+            candidates = self._spots(name, held, q, odom)
+            if not candidates:
                 c0, c1, g0, g1 = held.box
                 self._why.append(
                     f"{name}: no free spot for the object and fingers ({c1 - c0:.2f} x {g1 - g0:.2f} m, hand "
                     "not counted)"
                 )
-            for spot in candidates[: prm.max_spots]:
+            for spot in _budget(candidates, prm.max_spots):
                 try:
                     return plan_spot(
                         self.robot,
@@ -363,12 +362,9 @@ class Place(ActionSkill):
                     self._why.append(f"{name}: {exc}")
         return None
 
-    def find_with_base(
-        self, names: list[str], held: Held, odom: Pose2D, q: dict, on_top: bool = False
-    ) -> PlacePlan | None:
+    def find_with_base(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
         """A placement after a small base move (whole-body IK for the release pose, then the fixed-base plan
-        checked from there), among the free spots (`on_top`: as in `find`); its `base` is the base goal. None
-        if none.
+        checked from there); its `base` is the base goal. None if none.
 
         The base only steps sideways, backs off or turns (never forwards, into the dishwasher it faces): the
         arena map does not say where the dishwasher's door and racks stand, so forwards is not known to be free.
@@ -380,8 +376,7 @@ class Place(ActionSkill):
         bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
-            candidates = [s for s in self._spots(name, held, q, odom) if s.on_top == on_top]
-            for spot in candidates[: prm.max_base_spots]:
+            for spot in _budget(self._spots(name, held, q, odom), prm.max_base_spots):
                 release = odom.inverse_transform_point([spot.hand[0], spot.hand[1], z])
                 rot = rot_z(spot.turn) @ rot_now
                 res = robot.solve_ik(
