@@ -11,5 +11,5 @@ root:
           name: Step back from the dishwasher
           child:
             move_base: {name: Step back, dx: -0.25}
-      - move_arm: {name: Arm tucked after placing, pose: home, lift_first: 0.05}
+      - move_arm: {name: Arm tucked after placing, pose: home, lift_first: 0.15}  # out of a rack's walls first
       - navigate_to: {name: Back where it placed from, place: dishwasher, to: place}

@@ -45,5 +45,8 @@ root:
                     children:
                       - failure_is_success:
                           child:
+                            lift: {name: Hand up out of the rack, grasp: grasp, retract: 0.0}
+                      - failure_is_success:
+                          child:
                             open_gripper: {name: Let go at the dishwasher}
                       - include: {file: back_out.yaml, remap: {place: place}}
