@@ -187,8 +187,9 @@ class Referee:
             return known[1], known[2]
         rot = np.asarray(p.getMatrixFromQuaternion(pose[1]), dtype=float).reshape(3, 3)
         pts = tableware.model(obj.kind).extreme_points @ rot.T + np.asarray(pose[0])
-        self._extents[obj.id] = (pose, pts.min(axis=0), pts.max(axis=0))
-        return self._extents[obj.id][1], self._extents[obj.id][2]
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self._extents[obj.id] = (pose, lo, hi)
+        return lo, hi
 
     def _place_of(self, pos) -> str:
         """Where an object outside every region is: on the table, on the floor, or elsewhere."""
