@@ -37,6 +37,7 @@ if TYPE_CHECKING:
 
 LIBRARY_SIZE = 4000
 LIBRARY_SEEDS = 3  # nearest library entries tried before random restarts
+RANDOM_RESTARTS_FOLLOW = object()  # yielded by `_candidates` between the informed seeds and the random ones
 LIBRARY_SEED = 12345  # the library is deterministic
 JLOG_BELOW = 1e-6  # squared error under which Jlog6 ~ identity is skipped
 LM_FACTOR = 0.02  # Levenberg-Marquardt damping: lambda = damping + LM_FACTOR * |error|^2
@@ -467,6 +468,7 @@ def solve(
     damping: float = 1e-6,
     random_seed: int = 0,
     joint_speeds: Mapping[str, float] | None = None,
+    give_up_beyond: float | None = None,
 ) -> IKResult:
     """Joint values putting `frame` at `target`; see the module docstring.
 
@@ -482,6 +484,9 @@ def solve(
     - `joint_speeds`: speed limits by joint name; with them each step moves the joints in proportion to their
       speed (least squares in time, not in joint units), so a slow lifting torso moves little when the arm can
       do the work. For short moves from the seed (straight-line paths); joints not named keep weight 1.
+    - `give_up_beyond`: skip the random restarts when every attempt from the closed-form, caller's and library
+      seeds ended farther than this (m) from the target: a target that far out of reach is out of reach for
+      random starts too. For callers that try many candidate targets (placing spots, carry poses).
     Success means position error < `position_tolerance`, orientation error < `orientation_tolerance` and every
     joint within its limits (the solver never leaves them).
     """
@@ -541,6 +546,10 @@ def solve(
     for x0 in _candidates(
         robot, solver, tgt, axis, seed, q_base, lo, hi, base_seed, base_weight, restarts, random_seed
     ):
+        if x0 is RANDOM_RESTARTS_FOLLOW:
+            if give_up_beyond is not None and best is not None and best[1] > give_up_beyond:
+                break
+            continue
         attempts += 1
         q = q_base.copy()
         q[qsl] = x0
@@ -585,7 +594,7 @@ def _candidates(
     random_seed: int,
 ):
     """Start configurations of the variables, best first: closed-form seeds (when the profile has them), the
-    caller's seed, the nearest library entries, random ones."""
+    caller's seed, the nearest library entries, then the marker `RANDOM_RESTARTS_FOLLOW` and random ones."""
     if solver.seeder is not None and axis is None:
         exact = solver.seeder(tgt.homogeneous)
         if len(exact) > 1:  # closest to the caller's seed (or the neutral pose) first
@@ -608,6 +617,7 @@ def _candidates(
         for i in idx[np.argsort(d[idx])]:
             if i != first:
                 yield lib.x[i]
+    yield RANDOM_RESTARTS_FOLLOW
     rng = np.random.default_rng(random_seed)
     n_base = 3 if planar else 0
     arm_lo, arm_hi = solver.lo[n_base:], solver.hi[n_base:]

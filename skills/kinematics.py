@@ -16,6 +16,8 @@ import numpy as np
 
 from robots.body import Pose2D
 
+OUT_OF_REACH = 0.05  # m: a candidate pose whose informed IK attempts all end this far off gets no random restarts
+
 
 class PlanningError(Exception):
     """No joint solution for a pose or a line; the message says which and why."""

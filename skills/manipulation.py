@@ -21,7 +21,9 @@ from skills.action import Abort, ActionParams, ActionSkill, Wait
 from skills.clearance import arm_clear_of_table, arm_points, safe_transit
 from skills.grasping import GraspGeometry
 from skills.kinematics import (
+    OUT_OF_REACH,
     PlanningError,
+    Unreachable,
     arm_waypoint,
     current_joints,
     finger_tip_depth,
@@ -256,9 +258,11 @@ class Carry(ActionSkill):
                     goal = pose_matrix([radius + fwd, y, z], rot)
                     for seed in seeds:
                         try:
-                            q_goal = solve_pose(robot, goal, seed, free_axis=free, what="carry pose")
-                        except PlanningError:
-                            continue
+                            q_goal = solve_pose(
+                                robot, goal, seed, free_axis=free, what="carry pose", give_up_beyond=OUT_OF_REACH
+                            )
+                        except Unreachable:
+                            break  # the solver's own library seeds failed too: the other seeds would as well
                         pts = arm_points(robot, q_goal, Pose2D(0.0, 0.0, 0.0))
                         reach = float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
                         if best is None or reach < best[0] - 1e-3:

@@ -21,6 +21,7 @@ import numpy as np
 
 from robots.body import Pose2D
 from skills.kinematics import (
+    OUT_OF_REACH,
     PlanningError,
     Unreachable,
     grasp_frame_pose,
@@ -260,7 +261,14 @@ def plan_spot(
         q_release = None
         try:
             # one cheap IK first: most unreachable spots fail here
-            q_release = solve_pose(robot, pose_matrix(release, rot), seed, what="release", restarts=RELEASE_RESTARTS)
+            q_release = solve_pose(
+                robot,
+                pose_matrix(release, rot),
+                seed,
+                what="release",
+                restarts=RELEASE_RESTARTS,
+                give_up_beyond=OUT_OF_REACH,
+            )
             q_above = solve_pose(robot, pose_matrix(above, rot), q_release, what="pre-place")
             descent = solve_line(robot, above, release, rot, q_above, what="placing descent")
         except Unreachable as exc:

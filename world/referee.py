@@ -108,7 +108,7 @@ class Referee:
             self._furniture[bid] = "dishwasher"
         self._door_start = w.dishwasher.door_angle()
         self._dishwasher_polys = [ob.polygon() for ob in w.obstacles if ob.name.startswith("dishwasher")]
-        self._extents: dict[str, tuple] = {}  # object id -> (pose, lower corner, upper corner), while it rests
+        self._places: dict[str, tuple] = {}  # object id -> (pose, region, state), while it does not move
         self._link_names: dict[int, str] = {}
         if w.spawned is not None:
             self._link_names = {i: name for name, i in w.spawned.link_index.items()}
@@ -123,7 +123,8 @@ class Referee:
         held = w.body.held_object() if w.body is not None else None
         for obj in w.objects:
             tr = self.tracks[obj.id]
-            pos, _ = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=client)
+            pose = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=client)
+            pos = pose[0]
             if held == obj.body_id:
                 tr.state, tr.grasped, tr.held, tr.still_since = "in_gripper", True, True, None
                 tr.dropped = False
@@ -132,8 +133,7 @@ class Referee:
                 tr.held, tr.release_z, tr.still_since = False, pos[2], None
             lin, ang = p.getBaseVelocity(obj.body_id, physicsClientId=client)
             still = math.hypot(*lin) < spec.rest_speed and math.hypot(*ang) < spec.rest_angular_speed
-            region = self._region_of(obj, pos)
-            tr.state = region or self._place_of(pos)
+            region, tr.state = self._where(obj, pose)
             if not still:
                 tr.still_since = None
                 continue
@@ -150,13 +150,24 @@ class Referee:
         self._attempts()
         self._contacts(now)
 
-    def _region_of(self, obj: WorldObject, pos) -> str | None:
+    def _where(self, obj: WorldObject, pose) -> tuple[str | None, str]:
+        """(scoring region or None, state) of the object at `pose`; reused while the object does not move."""
+        known = self._places.get(obj.id)
+        if known is not None and known[0] == pose:
+            return known[1], known[2]
+        region = self._region_of(obj, pose)
+        where = (pose, region, region or self._place_of(pose[0]))
+        self._places[obj.id] = where
+        return where[1], where[2]
+
+    def _region_of(self, obj: WorldObject, pose) -> str | None:
         """The scoring region the object lies in, or None.
 
         In: the centre of mass over the region's footprint and above its floor, the bottom of the object below
         the region's rim, and the object's bounding box within the footprint (AABB_SLACK to spare). The box is
         that of the object's collision geometry at its pose (pybullet's own AABB is up to 4 cm wider).
         """
+        pos = pose[0]
         aabb = None
         for name in REGION_ORDER:
             r = self.regions.get(name)
@@ -167,7 +178,7 @@ class Referee:
             if not (abs(pos[0] - cx) <= sx / 2 and abs(pos[1] - cy) <= sy / 2 and floor - 0.02 <= pos[2] <= rim + 0.2):
                 continue
             if aabb is None:
-                aabb = self._extent(obj)
+                aabb = self._extent(obj, pose)
             lo, hi = aabb
             if (
                 lo[2] <= rim - 0.005
@@ -179,17 +190,11 @@ class Referee:
                 return name
         return None
 
-    def _extent(self, obj: WorldObject) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper corners of the axis-aligned box around the object's collision geometry now."""
-        pose = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=self.world.client)
-        known = self._extents.get(obj.id)
-        if known is not None and known[0] == pose:
-            return known[1], known[2]
+    def _extent(self, obj: WorldObject, pose) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper corners of the axis-aligned box around the object's collision geometry at `pose`."""
         rot = np.asarray(p.getMatrixFromQuaternion(pose[1]), dtype=float).reshape(3, 3)
         pts = tableware.model(obj.kind).extreme_points @ rot.T + np.asarray(pose[0])
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        self._extents[obj.id] = (pose, lo, hi)
-        return lo, hi
+        return pts.min(axis=0), pts.max(axis=0)
 
     def _place_of(self, pos) -> str:
         """Where an object outside every region is: on the table, on the floor, or elsewhere."""

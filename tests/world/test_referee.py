@@ -128,12 +128,13 @@ def test_a_plate_leaning_on_the_rack_wall_counts_and_one_let_go_beyond_the_wall_
             front_y = full.center[1] + full.size[1] / 2  # the rack's front edge (the door side is +y here)
             hold_and_release(w, plate, (r.center[0], front_y - offset, rim + 0.02))
             w.step(2.5)
-            pos = p.getBasePositionAndOrientation(plate.body_id, physicsClientId=w.client)[0]
+            pose = p.getBasePositionAndOrientation(plate.body_id, physicsClientId=w.client)
+            pos = pose[0]
             track = w.referee.tracks[plate.id]
             if inside:
                 assert pos[2] > floor + 0.03  # resting tilted on the wall, not flat on the floor
                 assert p.getAABB(plate.body_id, physicsClientId=w.client)[1][1] > front_y + 0.02
-                assert w.referee._extent(plate)[1][1] < front_y + 0.01
+                assert w.referee._extent(plate, pose)[1][1] < front_y + 0.01
                 assert track.placed_in == "lower_rack"
             else:
                 assert track.placed_in is None and track.state != "lower_rack"
