@@ -94,9 +94,9 @@ class UpdateTarget(Skill):
     Reads `target` (the record chosen earlier) and `objects` (a newer detection). Writes `target`: the newer
     record of the same class and colour nearest to the old centroid within `max_distance` (else of the same
     colour: seen from close up, the classifier may change its mind), replacing the old one (its selection
-    `score` and `failures` are carried over); a newer record that is only partly in view (`truncated`) does not
-    replace a whole one. SUCCESS when found; FAILURE when the object is not seen any more (with
-    `keep_if_missing`, SUCCESS and the old target stays).
+    `score` and `failures` are carried over); a newer record that is only partly in view (`truncated`), or much
+    shorter along its main axis than the old one, does not replace a whole one. SUCCESS when found; FAILURE
+    when the object is not seen any more (with `keep_if_missing`, SUCCESS and the old target stays).
     """
 
     class Params(SkillParams):
@@ -107,6 +107,13 @@ class UpdateTarget(Skill):
             "from close up; false accepts any class of the same colour)",
         )
         keep_if_missing: bool = Field(False, description="keep the old target when nothing matches")
+        min_length_ratio: float = Field(
+            0.6,
+            ge=0.0,
+            le=1.0,
+            description="a newer record shorter along its main axis than this fraction of the old one is only part "
+            "of the object (a highlight cut it) and does not replace it",
+        )
 
     ports = {
         "target": In(dict, "/task/target", "the target to update"),
@@ -133,6 +140,15 @@ class UpdateTarget(Skill):
             # those of the visible part, the earlier whole view is the better record
             self.write("updated", old)
             self.feedback_message = f"the {old['colour']} object is only partly in view; keeping the earlier detection"
+            return Status.SUCCESS
+        if match["length"] < self.params.min_length_ratio * old["length"]:
+            # a highlight on glossy plastic can take the colour off part of an object (a fork's handle seen from
+            # close up): the centroid and axis are those of the rest
+            self.write("updated", old)
+            self.feedback_message = (
+                f"the {old['colour']} object looks {match['length'] * 100:.0f} cm long now against "
+                f"{old['length'] * 100:.0f} cm before; keeping the earlier detection"
+            )
             return Status.SUCCESS
         new = dict(match)
         for k in ("score", "failures"):

@@ -47,7 +47,7 @@ LOOKAHEAD = 0.1  # m: slack measured beyond the margin while the base moves (so 
 HELD_CHECK_EVERY = 12  # physics steps between checks of a held object
 MAX_DRIFT = 0.03  # m: a held object pulled this far from the hand is torn from the grasp
 SLIP_FRICTION = 0.0  # friction of an object while a slip fault makes it slide out of the fingers
-SLIP_TIME = 1.0  # s before its friction comes back
+SLIP_TIME = 1.0  # s before its friction comes back at the latest (at once when it no longer touches the robot)
 
 
 def _trapezoid(t: float, duration: float) -> tuple[float, float]:
@@ -811,7 +811,8 @@ class SimBody:
             self._log("lost", obj, "a finger pad no longer touches the object")
 
     def _slip(self, obj: int) -> None:
-        """Make a slipping object slide out of the fingers: its friction drops for a second (a fault)."""
+        """Make a slipping object slide out of the fingers (a fault): its friction drops while it still touches
+        the robot, for a second at most. Only the fingers lose their grip: the table it falls on does not."""
         friction = p.getDynamicsInfo(obj, -1, physicsClientId=self.client)[1]
         p.changeDynamics(obj, -1, lateralFriction=SLIP_FRICTION, physicsClientId=self.client)
         self._slipping.append((obj, friction, self.time() + SLIP_TIME))
@@ -820,7 +821,9 @@ class SimBody:
         now = self.time()
         keep = []
         for obj, friction, until in self._slipping:
-            if now >= until:
+            if now >= until or not p.getContactPoints(
+                bodyA=self._grasp.robot_id, bodyB=obj, physicsClientId=self.client
+            ):
                 p.changeDynamics(obj, -1, lateralFriction=friction, physicsClientId=self.client)
             else:
                 keep.append((obj, friction, until))

@@ -125,6 +125,26 @@ def test_update_target_keeps_a_whole_view_over_a_close_up_that_is_cut():
     assert bb_get("/task/target")["class"] == "glass"
 
 
+def test_update_target_keeps_a_whole_fork_over_a_close_up_that_sees_only_its_head():
+    ctx = make_context(load_robot("tiago"))
+    u = UpdateTarget("update")
+    u.setup(context=ctx)
+    fork = dict(_rec("cutlery", "blue", 0.9, 0.1), length=0.18)
+    # from close up a highlight takes the colour off the handle: 6 cm of tines, 5 cm from the fork's middle
+    head = dict(_rec("cutlery", "blue", 0.95, 0.12), length=0.06)
+    bb_set("/task/target", fork)
+    bb_set("/perception/objects", [head])
+    u.tick_once()
+    assert u.status == Status.SUCCESS
+    assert bb_get("/task/target")["centroid"] == fork["centroid"]
+    assert "18 cm before" in u.feedback_message
+    # the whole fork seen again from close up replaces the earlier record
+    whole = dict(head, length=0.17)
+    bb_set("/perception/objects", [whole])
+    u.tick_once()
+    assert bb_get("/task/target")["centroid"] == whole["centroid"]
+
+
 def test_the_skill_listing_shows_defaults_made_by_a_factory():
     params = {p["name"]: p for p in SelectTarget.describe()["params"]}
     assert params["max_failures"]["default"] == 3
