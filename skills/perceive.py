@@ -184,10 +184,16 @@ class LooksAtTable(ActionSkill):
             self.feedback_message = "dropped camera frame; trying again"
             yield None
 
+    def held_box(self, q: dict) -> tuple[np.ndarray, np.ndarray] | None:
+        """(pose, half extents) in the base frame of a box around what the hand holds at joints `q`, for the
+        self-filter; None here (skills that know they hold something say what)."""
+        return None
+
     def own_body(self, frame) -> np.ndarray | None:
-        """The pixels of `frame` showing the robot itself (from the joint states measured at capture), or None
-        when there are none, the filter is off, or the frame's camera pose is not the one the robot's kinematics
-        gives for those joints (then the model does not describe this camera and masking would be wrong)."""
+        """The pixels of `frame` showing the robot itself, and what it holds (`held_box`), from the joint states
+        measured at capture; None when there are none, the filter is off, or the frame's camera pose is not the
+        one the robot's kinematics gives for those joints (then the model does not describe this camera and
+        masking would be wrong)."""
         q = getattr(self, "_frame_joints", None)
         if not self.params.self_filter or q is None:
             return None
@@ -196,7 +202,7 @@ class LooksAtTable(ActionSkill):
         if np.abs(pose[:3, 3] - expected[:3, 3]).max() > 0.02 or np.abs(pose[:3, :3] - expected[:3, :3]).max() > 0.03:
             return None
         mask = self_filter(self.context.shared, self.robot, self.params.self_filter_margin).mask(
-            q, pose, frame.intrinsics
+            q, pose, frame.intrinsics, held=self.held_box(q)
         )
         return mask if mask.any() else None
 

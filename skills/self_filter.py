@@ -164,18 +164,30 @@ class SelfFilter:
             self._verts[name] = np.vstack([v for v, _ in shapes[name]])
             self._shapes[name] = parts
 
-    def mask(self, q: Mapping[str, float], camera_pose: np.ndarray, intrinsics) -> np.ndarray:
+    def mask(
+        self,
+        q: Mapping[str, float],
+        camera_pose: np.ndarray,
+        intrinsics,
+        held: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
         """HxW bool: True where a link of the robot at joint values `q` may appear in the image of a camera at
-        `camera_pose` (base frame) with `intrinsics`."""
+        `camera_pose` (base frame) with `intrinsics`. `held`: (pose 4x4 in the base frame, half extents) of a box
+        around an object in the hand, masked too (a clear glass held in front of the camera would otherwise
+        look like one on the table behind it)."""
         k = intrinsics
         out = np.zeros((k.height, k.width), dtype=np.uint8)
         poses = self.robot.frame_poses(self.links, q)
         cam_inv = np.linalg.inv(np.asarray(camera_pose, dtype=float))
         limit = 50.0 * max(k.width, k.height)  # keeps projected coordinates in int32 range
-        for name in self.links:
-            t = cam_inv @ poses[name]
-            pts = self._verts[name] @ t[:3, :3].T + t[:3, 3]
-            for a, b, edges in self._shapes[name]:
+        solids = [(poses[name], self._verts[name], self._shapes[name]) for name in self.links]
+        if held is not None:
+            verts, edges = box_polytope(held[1])
+            solids.append((np.asarray(held[0], dtype=float), verts, [(0, len(verts), edges)]))
+        for pose, verts, shapes in solids:
+            t = cam_inv @ pose
+            pts = verts @ t[:3, :3].T + t[:3, 3]
+            for a, b, edges in shapes:
                 p = pts[a:b]
                 z = p[:, 2]
                 front = z > self.near

@@ -10,9 +10,11 @@ from pydantic import Field
 from executive.registry import skill
 from executive.skill import In, Out
 from skills.head import look_angles
-from skills.kinematics import current_joints
+from skills.kinematics import current_joints, grasp_frame_pose
 from skills.manipulation import closed_on_nothing
 from skills.perceive import LooksAtTable, PerceptionParams
+
+HELD_MARGIN = 0.02  # m added around the object in the hand when it is masked out of the verification frame
 
 
 def still_there(
@@ -44,10 +46,12 @@ class VerifyGrasp(LooksAtTable):
 
     Reads `target` (the record of the object before the grasp) and, with `use_gripper`, `opening` (the finger
     opening after closing, when set) and the live finger opening (a joint state), so that an object that slipped
-    out after the grasp is noticed too. Writes `objects` (what it saw). RUNNING while the head turns and the
-    frame is taken; SUCCESS when no detection of the same class and colour is within `distance` of the old
-    centroid nor has its centroid inside the old box (each rule can be switched off) and, with `use_gripper`,
-    neither opening says the fingers closed on nothing; FAILURE otherwise, or on `timeout`.
+    out after the grasp is noticed too. With `grasp` (what `reach` wrote), the object in the hand is masked out
+    of the frame with the robot's own body: a clear glass held in front of the camera shows the table through
+    it, without depth, as a glass standing on the table would. Writes `objects` (what it saw). RUNNING while the
+    head turns and the frame is taken; SUCCESS when no detection of the same class and colour is within
+    `distance` of the old centroid nor has its centroid inside the old box (each rule can be switched off) and,
+    with `use_gripper`, neither opening says the fingers closed on nothing; FAILURE otherwise, or on `timeout`.
     """
 
     class Params(PerceptionParams):
@@ -64,8 +68,21 @@ class VerifyGrasp(LooksAtTable):
     ports = {
         "target": In(dict, "/task/target", "the object as it was before the grasp"),
         "opening": In(float, "/task/grasp_opening", "finger opening after closing", required=False),
+        "grasp": In(dict, "/task/grasp", "the grasp `reach` made (where the object sits in the hand)", required=False),
         "objects": Out(list, "/perception/verify_objects", "what the check saw"),
     }
+
+    def held_box(self, q: dict) -> tuple[np.ndarray, np.ndarray] | None:
+        """A cube around the object's centre in the hand, as large as the object's largest extent."""
+        grasp, old = self.read("grasp", None), self.read("target")
+        if grasp is None or "object_offset" not in grasp:
+            return None
+        hand = grasp_frame_pose(self.robot, q)
+        pose = hand.copy()
+        pose[:3, 3] = hand[:3, :3] @ np.asarray(grasp["object_offset"], dtype=float) + hand[:3, 3]
+        size = old.get("size", [0.0, 0.0, 0.0])
+        half = max(float(size[0]), float(size[1]), float(old.get("height", 0.0))) / 2.0 + HELD_MARGIN
+        return pose, np.full(3, half)
 
     def run(self):
         prm = self.params

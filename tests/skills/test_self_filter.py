@@ -91,3 +91,20 @@ def test_looking_up_away_from_the_body_masks_nothing_and_shapes_behind_are_cut(n
     inside = np.eye(4)
     inside[:3, 3] = [0.0, 0.0, 0.05]
     assert filt.mask(q, inside, k).mean() > 0.5
+
+
+def test_an_object_held_in_front_of_the_camera_is_masked_with_the_body():
+    robot = load_robot("tiago")
+    filt = SelfFilter(robot, margin=0.01)
+    q = robot.named_pose("look_at_table")
+    pose, k = robot.camera_pose(q), robot.camera_intrinsics()
+    # a glass 0.6 m ahead at 0.9 m, where the tucked arm is not: masked only when the hand is said to hold it
+    glass = np.eye(4)
+    glass[:3, 3] = (0.6, 0.0, 0.9)
+    u, v = _project(glass[:3, 3], pose, k)
+    assert 0 <= u < k.width and 0 <= v < k.height
+    assert not filt.mask(q, pose, k)[int(v), int(u)]
+    with_glass = filt.mask(q, pose, k, held=(glass, np.array([0.06, 0.06, 0.06])))
+    assert with_glass[int(v), int(u)]
+    # 12 cm across at 0.6 m: a patch, not the whole frame
+    assert 0.005 < with_glass.mean() - filt.mask(q, pose, k).mean() < 0.2

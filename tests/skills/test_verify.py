@@ -9,8 +9,9 @@ from py_trees.common import Status
 from executive.loader import build_tree, load_tree_text
 from robots import load_robot
 from robots.body import Pose2D
+from skills.kinematics import grasp_frame_pose
 from skills.tabletop import failures_of, to_record
-from skills.verify import VerifyGrasp, still_there
+from skills.verify import HELD_MARGIN, VerifyGrasp, still_there
 from tests.skills.fakes import (
     ScriptedPerception,
     bb_get,
@@ -99,6 +100,21 @@ def test_an_object_that_slipped_out_after_the_grasp_is_noticed_from_the_live_ope
     v = VerifyGrasp("verify")
     v.setup(context=ctx)
     assert tick_until_done(v, ctx) == Status.SUCCESS and gone.calls == 1
+
+
+def test_the_object_in_the_hand_is_masked_where_the_grasp_record_puts_it():
+    robot = load_robot("hsr")
+    ctx = make_context(robot, perception=ScriptedPerception([[]]))
+    v = VerifyGrasp("verify")
+    v.setup(context=ctx)
+    bb_set("/task/target", OLD)
+    q = robot.named_pose("home")
+    assert v.held_box(q) is None  # no grasp record: nothing but the body is masked
+    bb_set("/task/grasp", {"object_offset": [0.0, 0.0, 0.07]})
+    pose, half = v.held_box(q)
+    hand = grasp_frame_pose(robot, q)
+    assert np.allclose(pose[:3, 3], hand[:3, 3] + 0.07 * hand[:3, 2])
+    assert np.allclose(half, 0.15 / 2 + HELD_MARGIN)  # the bowl's largest extent, whichever way it hangs
 
 
 def test_dropped_frames_are_waited_out():

@@ -34,7 +34,7 @@ root:
                     child:
                       move_base: {name: Back off, dx: -0.3}
                 - carry: {name: Hold it close}
-                - verify_grasp: {target: target, opening: opening}
+                - verify_grasp: {target: target, opening: opening, grasp: grasp}
           - sequence:
               name: Count the failure
               children:
