@@ -19,7 +19,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from robots.body import Pose2D
-from skills.kinematics import arm_waypoint, hand_corner_points, hand_links, transit
+from skills.kinematics import arm_waypoint, grasp_frame_pose, hand_corner_points, hand_links, transit
 
 TABLE_SLAB = 0.25  # m below the top that count as the table (its top board and the space under its edge)
 
@@ -151,7 +151,7 @@ def arm_clear_of_table(
         return False
     pads = set(robot.profile.gripper.finger_pad_links) | {robot.profile.grasp_frame}
     hand = [f for f in hand_links(robot) if f not in pads]
-    return not (hand and hits_table(arena, _to_map(hand_corner_points(robot, q, hand), odom), hand_margin))
+    return not (hand and hits_table(arena, to_map(hand_corner_points(robot, q, hand), odom), hand_margin))
 
 
 GROW = 0.05  # m the dishwasher's boxes are grown by, for the thickness of the arm's links
@@ -173,7 +173,7 @@ def _inside_any(points: np.ndarray, boxes) -> bool:
     return any(np.any(np.all((points >= lo) & (points <= hi), axis=1)) for lo, hi in boxes)
 
 
-def _to_map(pts: np.ndarray, odom: Pose2D) -> np.ndarray:
+def to_map(pts: np.ndarray, odom: Pose2D) -> np.ndarray:
     """Base-frame points (N x 3) in the map frame."""
     c, s = math.cos(odom.yaw), math.sin(odom.yaw)
     out = pts.copy()
@@ -184,7 +184,7 @@ def _to_map(pts: np.ndarray, odom: Pose2D) -> np.ndarray:
 def _map_points(robot, frames, q, odom: Pose2D) -> np.ndarray:
     """Map-frame origins of `frames` at joints `q`."""
     poses = robot.frame_poses(list(frames), q)
-    return _to_map(np.array([poses[f][:3, 3] for f in frames]), odom)
+    return to_map(np.array([poses[f][:3, 3] for f in frames]), odom)
 
 
 def arm_clear_of_boxes(
@@ -195,25 +195,32 @@ def arm_clear_of_boxes(
     hand_boxes=(),
     gap: float = 0.01,
     top: float = 0.01,
+    carried: np.ndarray | None = None,
 ) -> bool:
     """Whether the arm keeps out of `boxes` (as `dishwasher_boxes_by_name` gives them, grown by `GROW`) at `q`.
 
     The arm counts by its link origins, which the growth keeps a link's thickness away. The hand (below the
     last arm joint) counts by the corners of its collision shapes, which must keep `gap` from the real boxes;
     it may enter `hand_boxes` (the region it places into and those around it), but only `gap` inside their
-    sides or `top` metres above their tops, so that it does not catch on the walls.
+    sides or `top` metres above their tops, so that it does not catch on the walls. `carried`: points of an
+    object in the hand, in the grasp frame (`skills.placing.carried_points`), which must keep `gap` from every
+    box but `hand_boxes`.
     """
     body = _map_points(robot, _body_frames(robot), q, odom)
     if _inside_any(body, boxes):
         return False
     if not hand_links(robot):
         return True
-    hand = _to_map(hand_corner_points(robot, q), odom)
+    hand = to_map(hand_corner_points(robot, q), odom)
     shrink = np.full(3, GROW - gap)
     lift = np.array([GROW - gap, GROW - gap, 0.0])  # the boxes reach down to the floor: keep their bottoms
     others = [(lo + lift, hi - shrink) for lo, hi in boxes if not any(lo is h[0] for h in hand_boxes)]
     if _inside_any(hand, others):
         return False
+    if carried is not None and len(carried):
+        g = grasp_frame_pose(robot, q)
+        if _inside_any(to_map(carried @ g[:3, :3].T + g[:3, 3], odom), others):
+            return False
     for lo, hi in hand_boxes:
         lo, hi = lo + lift, hi - shrink  # the real box grown by `gap`
         inside = np.all((hand >= lo) & (hand <= hi + [0.0, 0.0, top]), axis=1)
@@ -231,8 +238,11 @@ def path_clear_of_boxes(
     boxes,
     hand_boxes=(),
     resolution: float = 0.08,
+    carried: np.ndarray | None = None,
 ) -> bool:
-    """Whether the joint-space legs from `q_start` through `waypoints` keep the arm out of `boxes`."""
+    """Whether the joint-space legs from `q_start` through `waypoints` keep the arm (and what it carries, see
+    `arm_clear_of_boxes`) out of `boxes`."""
     return all(
-        arm_clear_of_boxes(robot, qi, odom, boxes, hand_boxes) for qi in leg_samples(q_start, waypoints, resolution)
+        arm_clear_of_boxes(robot, qi, odom, boxes, hand_boxes, carried=carried)
+        for qi in leg_samples(q_start, waypoints, resolution)
     )

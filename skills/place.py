@@ -18,7 +18,7 @@ from executive.registry import skill
 from executive.skill import In, Out
 from robots.body import MotionStatus, Pose2D
 from skills.action import Abort, ActionParams, ActionSkill, Wait
-from skills.clearance import arm_clear_of_boxes, dishwasher_boxes_by_name, path_clear_of_boxes
+from skills.clearance import GROW, arm_clear_of_boxes, dishwasher_boxes_by_name, path_clear_of_boxes, to_map
 from skills.kinematics import (
     PlanningError,
     arm_waypoint,
@@ -32,6 +32,7 @@ from skills.placing import (
     Held,
     PlacePlan,
     Spot,
+    carried_points,
     closing_yaw_map,
     hand_extent,
     held_object,
@@ -45,6 +46,7 @@ from skills.placing import (
 UP = np.array([0.0, 0.0, 1.0])
 PLACEMENTS_KEY = "placements"
 DEFAULT_SPACING = {"tableware": 0.03, "cutlery": 0.04}  # m between rims; cutlery (no rim) between centres
+DOWN_CLEARANCE = 0.04  # m between a carried object and the dishwasher's boxes it is lowered past
 DEFAULT_PREFERENCES = {"tableware": ["lower_rack", "rack", "upper_rack", "tray"], "cutlery": ["basket", "tray"]}
 
 
@@ -158,7 +160,7 @@ class Place(ActionSkill):
             why = f" ({'; '.join(firsts.values())})" if firsts else ""
             raise Abort(f"no reachable spot in {', '.join(names)} from here{why}")
         self.feedback_message = f"placing into {plan.region}"
-        yield self.body.arm.follow(self.transit_to(plan))
+        yield self.body.arm.follow(self.transit_to(plan, carried_points(grasp, target)))
         yield self.body.arm.follow(
             [arm_waypoint(self.robot, w) for w in plan.descent[1:]] or [arm_waypoint(self.robot, plan.above)],
             speed_scale=prm.speed_scale,
@@ -226,9 +228,11 @@ class Place(ActionSkill):
             return None
         return [arm_waypoint(self.robot, w) for w in up[1:]]
 
-    def transit_to(self, plan: PlacePlan) -> list[dict]:
-        """Arm waypoints from where the arm is to above the spot, keeping out of the dishwasher: straight, or
-        first up to the height of the pre-place point, or through the profile's ready poses."""
+    def transit_to(self, plan: PlacePlan, carried: np.ndarray) -> list[dict]:
+        """Arm waypoints from where the arm is to above the spot, keeping the arm and the object it carries
+        (`carried`: points in the grasp frame) out of the dishwasher: straight, or first up to the height of
+        the pre-place point, or through the profile's ready poses, or to high above the spot and straight down
+        (a plate hanging from its rim clears the upper rack's front that way)."""
         robot = self.robot
         q = current_joints(robot, self.body)
         odom = self.body.odometry()
@@ -253,10 +257,39 @@ class Place(ActionSkill):
         options.append(transit(robot, q, plan.above))
         for seed in self._seeds(q):
             options.append(transit(robot, q, seed) + transit(robot, seed, plan.above))
+        down = self._down_onto(plan, carried, odom, every, target)
+        if down is not None:
+            options.append(transit(robot, q, down[0]) + [arm_waypoint(robot, w) for w in down[1:]])
         for path in options:
-            if path_clear_of_boxes(robot, q, path, odom, every, target):
+            if path_clear_of_boxes(robot, q, path, odom, every, target, carried=carried):
                 return path
         return options[0]
+
+    def _down_onto(self, plan: PlacePlan, carried: np.ndarray, odom: Pose2D, every, target) -> list[dict] | None:
+        """Joint waypoints of a straight line down onto `plan.above` from where the carried object clears the
+        tops of the dishwasher's other boxes by `DOWN_CLEARANCE`; None when it already does, or no line."""
+        if not len(carried):
+            return None
+        robot = self.robot
+        above = grasp_frame_pose(robot, plan.above)
+        pts = to_map(carried @ above[:3, :3].T + above[:3, 3], odom)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        tops = [
+            float(b_hi[2] - GROW)
+            for b_lo, b_hi in every
+            if not any(b_lo is t[0] for t in target)
+            and np.all(b_lo[:2] <= hi[:2] + GROW)
+            and np.all(b_hi[:2] >= lo[:2] - GROW)
+        ]
+        rise = max(tops, default=-math.inf) + DOWN_CLEARANCE - float(lo[2])
+        if rise <= 0.0:
+            return None
+        high = above[:3, 3] + rise * UP
+        try:  # solved upwards from the pre-place pose, so that the way down ends exactly there
+            up = solve_line(robot, above[:3, 3], high, above[:3, :3], plan.above, what="up from the pre-place pose")
+        except PlanningError:
+            return None
+        return up[::-1]
 
     def region_names(self, target: dict, first: str | None = None) -> list[str]:
         """The preferred regions for the target's kind that the arena has (`region` port's first)."""

@@ -131,6 +131,23 @@ def held_object(grasp: dict, target: dict, opening: float) -> Held:
     return Held(box, (oc, og), float(grasp.get("hold_depth", 0.05)), bool(grasp.get("side_grasp", False)), kind, radius)
 
 
+def carried_points(grasp: dict, target: dict, sides: int = 12) -> np.ndarray:
+    """Points (N x 3, grasp frame) on the rim of a piece of tableware in the hand, at its top and bottom: a
+    disc of the object's radius, level as it was grasped, around its centre (`grasp_record`'s
+    `object_offset`). Empty for cutlery, which stays within the fingers' reach."""
+    if target.get("class") == "cutlery" or "object_offset" not in grasp or "rotation_base" not in grasp:
+        return np.zeros((0, 3))
+    up = np.asarray(grasp["rotation_base"], dtype=float).T @ UP  # the vertical, in the grasp frame
+    u = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u /= np.linalg.norm(u)
+    v = np.cross(up, u)
+    a = np.arange(sides) * 2.0 * math.pi / sides
+    ring = float(target.get("radius", 0.05)) * (np.outer(np.cos(a), u) + np.outer(np.sin(a), v))
+    centre = np.asarray(grasp["object_offset"], dtype=float)
+    half = 0.5 * float(target.get("height", 0.0)) * up
+    return np.vstack([centre + half + ring, centre - half + ring])
+
+
 @dataclass
 class Spot:
     """A placement: the grasp point's map XY, the hand's turn about the vertical, the object's centre XY."""

@@ -20,6 +20,7 @@ from skills.helpers import MoveArm
 from skills.kinematics import arm_waypoint, grasp_frame_pose, pose_matrix, transit
 from skills.manipulation import Carry
 from skills.navigation import NavigateTo
+from skills.placing import carried_points
 from skills.select import UpdateTarget
 from skills.tabletop import to_record
 from tests.skills.fakes import bb_get, bb_set, make_arena, make_context, make_info, tick_until_done
@@ -72,6 +73,32 @@ def test_the_hand_may_enter_the_target_region_but_not_the_others():
     odom = Pose2D(0.0, 0.0, 0.0)
     assert arm_clear_of_boxes(robot, q, odom, list(boxes.values()), (boxes["rack"],))
     assert not arm_clear_of_boxes(robot, q, odom, list(boxes.values()), ())
+
+
+def test_a_plate_hanging_from_the_hand_counts_against_the_other_racks():
+    robot = load_robot("hsr")
+    arena = make_arena()
+    arena.placing_regions = {
+        "rack": Region((0.5, 0.08, 0.2), (0.4, 0.4, 0.12)),
+        "upper": Region((0.5, -0.35, 0.5), (0.4, 0.3, 0.1)),  # its box: floor to 0.55 m, y -0.5 to -0.2
+    }
+    boxes = dishwasher_boxes_by_name(arena)
+    rot = robot.grasp_rotation([0, 0, -1], [0, 1, 0])
+    res = robot.solve_ik(pose_matrix([0.45, 0.078, 0.3], rot), seed=robot.named_pose("pregrasp_high"))
+    assert res.success
+    q = {**robot.named_pose("home"), **res.joints}
+    g = grasp_frame_pose(robot, q)
+    plate = {"class": "dish", "radius": 0.15, "height": 0.02}
+    # held by its rim over the rack, the plate reaches 21 cm towards the upper rack: 2 cm into its box
+    grasp = {"object_offset": g[:3, :3].T @ (np.array([0.45, -0.06, 0.29]) - g[:3, 3]), "rotation_base": g[:3, :3]}
+    carried = carried_points(grasp, plate)
+    level = carried @ g[:3, :3].T
+    assert np.ptp(level[:12, 2]) < 1e-9 and np.isclose(level[0, 2] - level[12, 2], 0.02)
+    odom, every, own = Pose2D(0.0, 0.0, 0.0), list(boxes.values()), (boxes["rack"],)
+    assert arm_clear_of_boxes(robot, q, odom, every, own)
+    assert not arm_clear_of_boxes(robot, q, odom, every, own, carried=carried)
+    assert arm_clear_of_boxes(robot, q, odom, [boxes["rack"]], own, carried=carried)  # no upper rack
+    assert len(carried_points(grasp, {"class": "cutlery", "radius": 0.1})) == 0
 
 
 def test_carry_keeps_the_hand_turned_as_it_was_and_brings_it_close():
