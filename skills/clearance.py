@@ -92,9 +92,11 @@ def path_clear(
     margin: float = 0.04,
     resolution: float = 0.05,
 ) -> bool:
-    """Whether the joint-space legs from `q_start` through `waypoints` keep the arm off the table."""
+    """Whether the joint-space legs from `q_start` through `waypoints` keep the arm off the table: its link
+    origins and the corners of the hand's collision shapes (a finger's origin is at its root, not its tip)."""
     return not any(
-        hits_table(arena, arm_points(robot, qi, odom), margin) for qi in leg_samples(q_start, waypoints, resolution)
+        hits_table(arena, np.vstack([arm_points(robot, qi, odom), to_map(hand_corner_points(robot, qi), odom)]), margin)
+        for qi in leg_samples(q_start, waypoints, resolution)
     )
 
 

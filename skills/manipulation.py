@@ -222,11 +222,11 @@ class Carry(ActionSkill):
     The grasp frame goes straight ahead of the base, `forward` metres beyond the footprint circle, at its
     present height or `height` above the table, turned about the vertical as the IK likes: the object keeps
     hanging as it was grasped (a bowl stays upright), unlike a fixed named pose. Of the IK solutions found (from
-    several seeds) at the nearest of the `forward` distances that has any, the most compact one wins: the arm's
-    farthest point from the base's centre as close as possible, so that the arm sweeps little when the base
-    turns. Reads nothing. Writes nothing. RUNNING while the arm moves; SUCCESS there, or at once when no such
-    pose is reachable (the arm stays where it is, `feedback_message` says so); FAILURE when the motion fails or
-    on `timeout`.
+    several seeds) at the nearest of the `forward` distances that has one with a way there clear of the table
+    (`safe_transit`), the most compact one wins: the arm's farthest point from the base's centre as close as
+    possible, so that the arm sweeps little when the base turns. Reads nothing. Writes nothing. RUNNING while
+    the arm moves; SUCCESS there, or at once when no such pose is reachable, or none by a clear way (the arm
+    stays where it is, `feedback_message` says so); FAILURE when the motion fails or on `timeout`.
     """
 
     class Params(ActionParams):
@@ -251,8 +251,9 @@ class Carry(ActionSkill):
             {**q, **robot.named_pose(n)} for n in ("pregrasp_high", "carry", "home") if n in robot.profile.named_poses
         ]
         odom = self.body.odometry()
-        best = None
+        reachable = False
         for fwd in prm.forward:
+            found = []
             for z in heights:
                 for y in laterals:
                     goal = pose_matrix([radius + fwd, y, z], rot)
@@ -264,15 +265,16 @@ class Carry(ActionSkill):
                         except Unreachable:
                             break  # the solver's own library seeds failed too: the other seeds would as well
                         pts = arm_points(robot, q_goal, Pose2D(0.0, 0.0, 0.0))
-                        reach = float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
-                        if best is None or reach < best[0] - 1e-3:
-                            best = (reach, q_goal, fwd)
-            if best is not None:
-                break  # farther out, the arm only reaches farther
-        if best is None:
-            self.feedback_message = "no carry pose reachable; the arm stays where it is"
-            return True
-        path = safe_transit(robot, q, best[1], odom, self.arena)
-        yield self.body.arm.follow(path, speed_scale=prm.speed_scale)
-        self.feedback_message = f"carrying {best[2]:.2f} m in front of the base (arm within {best[0]:.2f} m)"
+                        found.append((float(np.max(np.hypot(pts[:, 0], pts[:, 1]))), q_goal))
+            reachable = reachable or bool(found)
+            # the most compact first; farther out, the arm only reaches farther
+            for reach, q_goal in sorted(found, key=lambda f: f[0]):
+                path = safe_transit(robot, q, q_goal, odom, self.arena, strict=True)
+                if path is not None:
+                    yield self.body.arm.follow(path, speed_scale=prm.speed_scale)
+                    self.feedback_message = f"carrying {fwd:.2f} m in front of the base (arm within {reach:.2f} m)"
+                    return True
+        self.feedback_message = (
+            "no carry pose reachable" if not reachable else "no way to a carry pose clear of the table"
+        ) + "; the arm stays where it is"
         return True
