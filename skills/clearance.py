@@ -91,11 +91,14 @@ def path_clear(
     arena,
     margin: float = 0.04,
     resolution: float = 0.05,
+    hand_margin: float = 0.0,
 ) -> bool:
     """Whether the joint-space legs from `q_start` through `waypoints` keep the arm off the table: its link
-    origins and the corners of the hand's collision shapes (a finger's origin is at its root, not its tip)."""
+    origins `margin` away, and the corners of the hand's collision shapes (a finger's origin is at its root, not
+    its tip) `hand_margin` away, since the hand goes close to the table on purpose (a glass's pre-grasp)."""
     return not any(
-        hits_table(arena, np.vstack([arm_points(robot, qi, odom), to_map(hand_corner_points(robot, qi), odom)]), margin)
+        hits_table(arena, arm_points(robot, qi, odom), margin)
+        or hits_table(arena, to_map(hand_corner_points(robot, qi), odom), hand_margin)
         for qi in leg_samples(q_start, waypoints, resolution)
     )
 
