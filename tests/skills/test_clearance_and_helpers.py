@@ -48,6 +48,21 @@ def test_safe_transit_finds_a_way_clear_of_the_table_or_says_there_is_none():
     assert all(abs(path[-1][j] - v) < 1e-4 for j, v in arm_waypoint(robot, ready).items())
 
 
+def test_finger_tips_in_the_table_count_though_every_link_origin_is_above_it():
+    robot = load_robot("tiago")  # its finger tips reach 3.5 cm below the grasp frame
+    arena = make_arena()
+    rot = robot.grasp_rotation([0, 0, -1], [0, 1, 0])
+    odom = Pose2D(0.0, 0.0, 0.0)
+    for height, clear in ((0.02, False), (0.05, True)):
+        res = robot.solve_ik(
+            pose_matrix([0.8, -0.2, arena.table_height + height], rot), seed=robot.named_pose("pregrasp_high")
+        )
+        assert res.success
+        q = {**robot.named_pose("home"), **res.joints}
+        assert not hits_table(arena, arm_points(robot, q, odom), 0.0)
+        assert path_clear(robot, q, [arm_waypoint(robot, q)], odom, arena, margin=0.0) is clear
+
+
 def test_arm_points_follow_the_base():
     robot = load_robot("hsr")
     q = robot.named_pose("pregrasp_high")
