@@ -192,6 +192,12 @@ def _map_points(robot, frames, q, odom: Pose2D) -> np.ndarray:
     return to_map(np.array([poses[f][:3, 3] for f in frames]), odom)
 
 
+def other_boxes(boxes, hand_boxes) -> list:
+    """The boxes of `boxes` that are not among `hand_boxes` (the same box objects, as `dishwasher_boxes_by_name`
+    gives them)."""
+    return [b for b in boxes if not any(b[0] is h[0] for h in hand_boxes)]
+
+
 def arm_clear_of_boxes(
     robot,
     q: Mapping[str, float],
@@ -219,7 +225,7 @@ def arm_clear_of_boxes(
     hand = to_map(hand_corner_points(robot, q), odom)
     shrink = np.full(3, GROW - gap)
     lift = np.array([GROW - gap, GROW - gap, 0.0])  # the boxes reach down to the floor: keep their bottoms
-    others = [(lo + lift, hi - shrink) for lo, hi in boxes if not any(lo is h[0] for h in hand_boxes)]
+    others = [(lo + lift, hi - shrink) for lo, hi in other_boxes(boxes, hand_boxes)]
     if _inside_any(hand, others):
         return False
     if carried is not None and len(carried):

@@ -18,7 +18,14 @@ from executive.registry import skill
 from executive.skill import In, Out
 from robots.body import MotionStatus, Pose2D
 from skills.action import Abort, ActionParams, ActionSkill, Wait
-from skills.clearance import GROW, arm_clear_of_boxes, dishwasher_boxes_by_name, path_clear_of_boxes, to_map
+from skills.clearance import (
+    GROW,
+    arm_clear_of_boxes,
+    dishwasher_boxes_by_name,
+    other_boxes,
+    path_clear_of_boxes,
+    to_map,
+)
 from skills.kinematics import (
     PlanningError,
     arm_waypoint,
@@ -239,7 +246,8 @@ class Place(ActionSkill):
         every, target = self._boxes(plan.region)
         options = []
         hand = grasp_frame_pose(robot, q)
-        top = float(grasp_frame_pose(robot, plan.above)[2, 3])
+        above = grasp_frame_pose(robot, plan.above)
+        top = float(above[2, 3])
         if top > hand[2, 3] + 0.02:  # up first, then over: the space above the dishwasher is the free one
             try:
                 up = solve_line(
@@ -257,7 +265,7 @@ class Place(ActionSkill):
         options.append(transit(robot, q, plan.above))
         for seed in self._seeds(q):
             options.append(transit(robot, q, seed) + transit(robot, seed, plan.above))
-        down = self._down_onto(plan, carried, odom, every, target)
+        down = self._down_onto(plan, above, carried, odom, every, target)
         if down is not None:
             options.append(transit(robot, q, down[0]) + [arm_waypoint(robot, w) for w in down[1:]])
         for path in options:
@@ -265,21 +273,21 @@ class Place(ActionSkill):
                 return path
         return options[0]
 
-    def _down_onto(self, plan: PlacePlan, carried: np.ndarray, odom: Pose2D, every, target) -> list[dict] | None:
-        """Joint waypoints of a straight line down onto `plan.above` from where the carried object clears the
-        tops of the dishwasher's other boxes by `DOWN_CLEARANCE`; None when it already does, or no line."""
+    def _down_onto(
+        self, plan: PlacePlan, above: np.ndarray, carried: np.ndarray, odom: Pose2D, every, target
+    ) -> list[dict] | None:
+        """Joint waypoints of a straight line down onto `plan.above` (grasp frame at `above`, base frame) from
+        where the carried object clears the tops of the dishwasher's other boxes by `DOWN_CLEARANCE`; None when
+        it already does, or no line."""
         if not len(carried):
             return None
         robot = self.robot
-        above = grasp_frame_pose(robot, plan.above)
         pts = to_map(carried @ above[:3, :3].T + above[:3, 3], odom)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         tops = [
             float(b_hi[2] - GROW)
-            for b_lo, b_hi in every
-            if not any(b_lo is t[0] for t in target)
-            and np.all(b_lo[:2] <= hi[:2] + GROW)
-            and np.all(b_hi[:2] >= lo[:2] - GROW)
+            for b_lo, b_hi in other_boxes(every, target)
+            if np.all(b_lo[:2] <= hi[:2] + GROW) and np.all(b_hi[:2] >= lo[:2] - GROW)
         ]
         rise = max(tops, default=-math.inf) + DOWN_CLEARANCE - float(lo[2])
         if rise <= 0.0:
