@@ -312,7 +312,7 @@ def plan_spot(
                     free_axis=rot.T @ UP,
                 )
             except PlanningError:
-                retreat = []
+                retreat = descent[::-1]  # back up the way the hand came in, which is known to be solvable
             # not checked with `clear`: straight up is the way the hand came in (the open fingers are a little
             # wider than the closed ones the descent was checked with), and staying down is worse
         return PlacePlan(

@@ -7,6 +7,11 @@ normals point from the object towards the pad that touches it). Only then is a f
 the hand and the object, at their current relative pose (nothing moves when it is created), with a bounded
 maximum force. Proximity alone never creates a constraint. Releasing removes the constraint and the object falls
 under physics.
+
+While the constraint holds it stands in for the hand's contacts with the object too: collisions between the object
+and the hand's links (palm, fingers, pads) are switched off, and "the pads still touch it" is a distance check.
+Solving the pad contacts against the constraint tripled the cost of a physics step while the hand held something.
+The object still collides with everything else, the rest of the robot included.
 """
 
 from __future__ import annotations
@@ -22,6 +27,8 @@ import pybullet as p
 MAX_NORMAL_ANGLE = math.radians(60.0)
 # The object's contact points on the two pads must be at least this far apart along the closing axis.
 MIN_SEPARATION = 0.002
+# While held, a pad within this distance of the object still touches it (its contacts are not solved then).
+TOUCH_DISTANCE = 0.002
 
 
 @dataclass(frozen=True)
@@ -112,11 +119,14 @@ class AssistedGrasp:
         pad_links: tuple[int, int],
         max_force: float = 30.0,
         ignore: frozenset[int] = frozenset(),
+        hand_links: frozenset[int] = frozenset(),
     ) -> None:
+        """`hand_links`: the links whose contacts with a held object the constraint stands for (the pads always)."""
         self.client = client
         self.robot_id = robot_id
         self.hand_link = hand_link
         self.pad_links = pad_links
+        self.hand_links = frozenset(hand_links) | frozenset(pad_links)
         self.max_force = float(max_force)
         self.ignore = frozenset(ignore)
         self.object_id: int | None = None
@@ -152,6 +162,7 @@ class AssistedGrasp:
             physicsClientId=self.client,
         )
         p.changeConstraint(cid, maxForce=self.max_force, physicsClientId=self.client)
+        self._collide_with_hand(object_id, False)
         self.constraint_id, self.object_id, self._rel = cid, object_id, (rel_pos, rel_orn)
 
     def release(self) -> int | None:
@@ -159,8 +170,15 @@ class AssistedGrasp:
         held = self.object_id
         if self.constraint_id is not None:
             p.removeConstraint(self.constraint_id, physicsClientId=self.client)
+        if held is not None:
+            self._collide_with_hand(held, True)
         self.constraint_id, self.object_id, self._rel = None, None, None
         return held
+
+    def _collide_with_hand(self, object_id: int, enable: bool) -> None:
+        """Switch the collisions between `object_id` and the hand's links on or off."""
+        for link in self.hand_links:
+            p.setCollisionFilterPair(self.robot_id, object_id, link, -1, int(enable), physicsClientId=self.client)
 
     def drift(self) -> float:
         """How far (m) the held object has been pulled from where the constraint wants it (0 when not held)."""
@@ -172,11 +190,13 @@ class AssistedGrasp:
         return math.dist(want, have)
 
     def pads_touching(self) -> bool:
-        """Whether both finger pads still touch the held object."""
+        """Whether both finger pads are still within `TOUCH_DISTANCE` of the held object."""
         if self.object_id is None:
             return False
         return all(
-            p.getContactPoints(bodyA=self.robot_id, bodyB=self.object_id, linkIndexA=link, physicsClientId=self.client)
+            p.getClosestPoints(
+                self.robot_id, self.object_id, TOUCH_DISTANCE, linkIndexA=link, physicsClientId=self.client
+            )
             for link in self.pad_links
         )
 

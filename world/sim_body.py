@@ -27,7 +27,7 @@ import numpy as np
 import pybullet as p
 
 from robots.body import CameraFrame, MotionStatus, Pose2D
-from world.grasp import AssistedGrasp, GraspCheck
+from world.grasp import TOUCH_DISTANCE, AssistedGrasp, GraspCheck
 from world.robot_spawn import SpawnedRobot
 
 # Fraction of a motion's duration spent accelerating (and again decelerating): a trapezoidal velocity profile
@@ -502,7 +502,9 @@ class SimBody:
       ignore_grasp: further bodies that can never be grasped (the floor).
       collision_margin: the clearance (m) at which a base motion closing in on an obstacle stops (half of it
         for arm and head links and a held object).
-      hold_force: the assisted-grasp constraint's force bound (N).
+      hold_force: the assisted-grasp constraint's force bound (N) as a friction stand-in. The constraint also
+        stands in for the pads' contacts, so its bound adds the friction the two pads could give at the
+        gripper's effort (2 x PAD_FRICTION x max_effort).
 
     Sim-only, for the world and the referee (not in `robots.Body`): `pre_step(dt)` (the world calls it before
     every physics step), `held_object()`, `grasp_log` (dicts with `time`, `event`, `object`, `reason`; events
@@ -539,8 +541,9 @@ class SimBody:
         self.grasp_log: list[dict] = []
         self._read_profile(robot.profile)
         self._check_joints()
+        self._gripper_joints = tuple(self._gripper_spec.joints) + tuple(f for f, *_ in self._gripper_spec.coupled)
         forces = {n: j.max_force for n, j in spawned.joints.items()}
-        for n in self._gripper_spec.joints + [f for f, *_ in self._gripper_spec.coupled]:
+        for n in self._gripper_joints:
             forces[n] = min(forces[n], self._grip_effort)
         self._servo = _Servo(client, spawned, forces)
         self._servo.hold(spawned.joints)  # every joint holds its initial position
@@ -553,8 +556,15 @@ class SimBody:
         for link in pads:
             p.changeDynamics(body, link, lateralFriction=PAD_FRICTION, physicsClientId=client)
         hand = spawned.link_of_frame(self._grasp_frame)
+        palm = spawned.joints[self._gripper_spec.joints[0]].parent_index
         self._grasp = AssistedGrasp(
-            client, body, hand, pads, max_force=hold_force, ignore=frozenset(self.obstacles) | frozenset(ignore_grasp)
+            client,
+            body,
+            hand,
+            pads,
+            max_force=hold_force + 2.0 * PAD_FRICTION * self._grip_effort,
+            ignore=frozenset(self.obstacles) | frozenset(ignore_grasp),
+            hand_links=frozenset({palm} | spawned.descendants(palm)),
         )
         self._slip_at: float | None = None
         self._slipping: list[tuple[int, float, float]] = []  # (object, its friction, restore time)
@@ -784,6 +794,8 @@ class SimBody:
                 return GraspCheck(False, None, "the object slipped out of the fingers")
             self._slip_at = self.time() + float(self.rng.uniform(0.5, 3.0))
         self._grasp.attach(obj)
+        # The constraint now stands for the pads' contacts: the fingers stay where the object stopped them.
+        self._servo.hold(self._gripper_joints)
         self._lost_contact = 0
         self._log("grasped", obj, check.reason)
         return check
@@ -792,14 +804,14 @@ class SimBody:
         """Drop the held object when it is torn away, loses a pad, or a slip fault fires."""
         obj = self._grasp.object_id
         if self._slip_at is not None and self.time() >= self._slip_at:
-            self._grasp.release()
+            self._drop()
             self._slip_at = None
             self._log("slipped", obj, "fault: the object slipped during the carry")
             self.faults.slipped(obj, "carry")
             self._slip(obj)
             return
         if self._grasp.drift() > MAX_DRIFT:
-            self._grasp.release()
+            self._drop()
             self._log("lost", obj, "the object was pulled out of the grasp")
             return
         if self._grasp.pads_touching():
@@ -807,8 +819,16 @@ class SimBody:
             return
         self._lost_contact += 1
         if self._lost_contact >= 3:
-            self._grasp.release()
+            self._drop()
             self._log("lost", obj, "a finger pad no longer touches the object")
+
+    def _drop(self) -> None:
+        """Lose the held object with the gripper still closed: the fingers squeeze on, onto whatever is left."""
+        self._grasp.release()
+        g = self._gripper_spec
+        closed = {n: g.closed[n] for n in g.joints}
+        closed.update(g.followers(closed))
+        self._servo.command(self._gripper_joints, [closed[n] for n in self._gripper_joints])
 
     def _slip(self, obj: int) -> None:
         """Make a slipping object slide out of the fingers (a fault): its friction drops while it still touches
@@ -821,8 +841,8 @@ class SimBody:
         now = self.time()
         keep = []
         for obj, friction, until in self._slipping:
-            if now >= until or not p.getContactPoints(
-                bodyA=self._grasp.robot_id, bodyB=obj, physicsClientId=self.client
+            if now >= until or not p.getClosestPoints(
+                self._grasp.robot_id, obj, TOUCH_DISTANCE, physicsClientId=self.client
             ):
                 p.changeDynamics(obj, -1, lateralFriction=friction, physicsClientId=self.client)
             else:

@@ -487,6 +487,35 @@ def test_assisted_grasp_holds_lifts_and_releases(bot):
         p.removeBody(obj, physicsClientId=scene.client)
 
 
+def test_while_held_the_constraint_stands_for_the_hands_contacts(bot):
+    scene, _, body, clock, _ = bot
+    obj = _new_box(bot)
+    robot = body.spawned.body_id
+    try:
+        _pick_box(bot, obj)
+        run(body, body.arm.follow([arm_goal(body, arm_lift_joint=0.65)]), clock)
+        step(body, clock, 48)
+        assert body.held_object() == obj and body._grasp.pads_touching()
+        assert not p.getContactPoints(bodyA=robot, bodyB=obj, physicsClientId=scene.client)
+        assert body.gripper.opening() == pytest.approx(0.04, abs=3e-3), "the fingers stay where the box stopped them"
+    finally:
+        p.removeBody(obj, physicsClientId=scene.client)
+
+
+def test_a_released_object_collides_with_the_hand_again(bot):
+    scene, _, body, clock, _ = bot
+    obj = _new_box(bot)
+    robot = body.spawned.body_id
+    try:
+        _pick_box(bot, obj)
+        assert body.held_object() == obj
+        body._grasp.release()  # as a slip would, with the fingers still on the box
+        step(body, clock, 2)
+        assert p.getContactPoints(bodyA=robot, bodyB=obj, physicsClientId=scene.client)
+    finally:
+        p.removeBody(obj, physicsClientId=scene.client)
+
+
 def test_one_pad_on_a_fixed_object_is_no_grasp(bot):
     scene, _, body, clock, _ = bot
     place(body, Pose2D(0.1, 0.0, 0.0), HOME)
@@ -522,7 +551,7 @@ def test_proximity_alone_creates_no_constraint(bot):
 
 def test_the_grasp_force_is_bounded(bot):
     scene, _, body, clock, _ = bot
-    obj = _new_box(bot, mass=8.0)  # 78 N, more than the 40 N the constraint may apply
+    obj = _new_box(bot, mass=10.0)  # 98 N, more than the 80 N the constraint may apply (40 N + the pads' friction)
     try:
         _pick_box(bot, obj)
         assert body.held_object() == obj
