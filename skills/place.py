@@ -185,7 +185,7 @@ class Place(ActionSkill):
         if prm.settle > 0:
             yield Wait(prm.settle)
         used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).setdefault(plan.region, [])
-        used.append([*(float(v) for v in plan.spot.centre[:2]), held.radius])
+        used.append([*(float(v) for v in plan.spot.centre[:2]), held.radius, held.side_grasp])
         self.write(
             "placement",
             {"region": plan.region, "spot": plan.release.tolist(), "centre": [float(v) for v in plan.spot.centre]},

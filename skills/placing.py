@@ -4,8 +4,8 @@ The held object and the fingers around it are described in the hand's horizontal
 closing axis (projected on the floor) and `g` = up x c, both relative to the grasp point. A placement is a
 position of the grasp point over the region and a turn of the hand about the vertical; it is valid when the
 whole footprint (object and fingers) lies inside the region, a `margin` from its sides, so nothing is lowered
-onto a rack's wall, and, in a shallow region (a tray), a dish, bowl or glass does not overlap one placed before
-(`used` entries [x, y, radius]). Valid placements are ranked: the gap between the object's rim and those of
+onto a rack's wall, and a dish, bowl or glass does not overlap one placed before (`used` entries
+[x, y, radius, upright]) in a shallow region (a tray), nor a glass in any region. Valid placements are ranked: the gap between the object's rim and those of
 earlier placements in that region as wide as possible, up to `spacing` (spread them out; in a rack, where a
 dish may go onto a bowl, the spots on top of one come after every free one), then near the robot, then little
 turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
@@ -163,8 +163,14 @@ def _wrap(a: float) -> float:
 
 
 def _radius(used_entry) -> float:
-    """The horizontal radius of an earlier placement ([x, y] or [x, y, radius]; 0 for cutlery)."""
+    """The horizontal radius of an earlier placement ([x, y], [x, y, radius] or [x, y, radius, upright]; 0 for
+    cutlery)."""
     return float(used_entry[2]) if len(used_entry) > 2 else 0.0
+
+
+def _upright(used_entry) -> bool:
+    """Whether an earlier placement stands upright (a glass, placed as it was grasped: from the side)."""
+    return len(used_entry) > 3 and bool(used_entry[3])
 
 
 def spots(
@@ -224,8 +230,11 @@ def spots(
             ok &= apart
         for p in grid[ok]:
             obj = p + rot @ centre
-            if shallow and any(math.dist(obj, u[:2]) < _radius(u) + held.radius for u in used):
-                continue  # it would lie on a dish or bowl placed before, above the region's top
+            if any(
+                (shallow or held.side_grasp or _upright(u)) and math.dist(obj, u[:2]) < _radius(u) + held.radius
+                for u in used
+            ):
+                continue  # it would lie above the region's top on one placed before, or on (or under) a glass
             free = min((math.dist(obj, u[:2]) - _radius(u) - held.radius for u in used), default=math.inf)
             on_top = held.radius > 0 and free < 0.0
             # free before on top, then spread out (in steps of a quarter spacing, up to one spacing), then near

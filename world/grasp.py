@@ -9,7 +9,7 @@ maximum force. Proximity alone never creates a constraint. Releasing removes the
 under physics.
 
 While the constraint holds it stands in for the hand's contacts with the object too: collisions between the object
-and the hand's links (palm, fingers, pads) are switched off, and "the pads still touch it" is a distance check.
+and the hand's links (palm, fingers, pads) are switched off, and "the pads still hold it" is a distance check.
 Solving the pad contacts against the constraint tripled the cost of a physics step while the hand held something.
 The object still collides with everything else, the rest of the robot included.
 """
@@ -27,8 +27,11 @@ import pybullet as p
 MAX_NORMAL_ANGLE = math.radians(60.0)
 # The object's contact points on the two pads must be at least this far apart along the closing axis.
 MIN_SEPARATION = 0.002
-# While held, a pad within this distance of the object still touches it (its contacts are not solved then).
+# Bodies this close touch (for a held object, whose contacts with the hand are not solved, a distance check).
 TOUCH_DISTANCE = 0.002
+# While held, a pad farther than this from the object has lost it. The constraint gives a little under load (the
+# object pushed against something), and without contacts the pads do not follow it as squeezing fingers would.
+PAD_LOST_DISTANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -190,12 +193,12 @@ class AssistedGrasp:
         return math.dist(want, have)
 
     def pads_touching(self) -> bool:
-        """Whether both finger pads are still within `TOUCH_DISTANCE` of the held object."""
+        """Whether both finger pads are still within `PAD_LOST_DISTANCE` of the held object."""
         if self.object_id is None:
             return False
         return all(
             p.getClosestPoints(
-                self.robot_id, self.object_id, TOUCH_DISTANCE, linkIndexA=link, physicsClientId=self.client
+                self.robot_id, self.object_id, PAD_LOST_DISTANCE, linkIndexA=link, physicsClientId=self.client
             )
             for link in self.pad_links
         )

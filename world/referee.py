@@ -39,6 +39,10 @@ REGION_ORDER = ("basket", "tray", "lower_rack", "upper_rack")
 TABLEWARE = ("dish", "bowl", "glass")
 AABB_SLACK = 0.02
 NEAR_HAND = 0.10  # m: a gripper closure this close to an object is an attempt on it
+# An object that moved less than this (m, and about 0.2 deg) since its place was last worked out is where it was:
+# objects resting against each other in a rack never quite sleep.
+SAME_PLACE = 2e-4
+SAME_TURN = 1e-6  # 1 - |q . q'| of the orientations
 
 POINTS = {
     "tableware into a rack": 40,
@@ -153,7 +157,7 @@ class Referee:
     def _where(self, obj: WorldObject, pose) -> tuple[str | None, str]:
         """(scoring region or None, state) of the object at `pose`; reused while the object does not move."""
         known = self._places.get(obj.id)
-        if known is not None and known[0] == pose:
+        if known is not None and _same_pose(known[0], pose):
             return known[1], known[2]
         region = self._region_of(obj, pose)
         where = (pose, region, region or self._place_of(pose[0]))
@@ -407,3 +411,11 @@ class Referee:
                 }
             )
         return out
+
+
+def _same_pose(a, b) -> bool:
+    """Whether two (position, quaternion) poses are the same up to `SAME_PLACE` and `SAME_TURN`."""
+    (pa, qa), (pb, qb) = a, b
+    if abs(pa[0] - pb[0]) > SAME_PLACE or abs(pa[1] - pb[1]) > SAME_PLACE or abs(pa[2] - pb[2]) > SAME_PLACE:
+        return False
+    return 1.0 - abs(qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3]) <= SAME_TURN

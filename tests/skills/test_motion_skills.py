@@ -272,6 +272,19 @@ def test_placements_keep_object_and_fingers_inside_the_region_and_spread_out():
     assert not spots(basket, Held((-0.13, 0.13, -0.13, 0.13), (0.0, 0.0), 0.04, False), 0.0, [], (0, 0))
 
 
+def test_in_a_rack_a_dish_may_go_onto_a_bowl_but_nothing_goes_onto_or_under_a_glass():
+    rack = Region(center=(0.5, 0.0, 0.3), size=(0.26, 0.26, 0.12))  # deep enough to stack, too small to spread
+    dish = Held(box=(-0.02, 0.2, -0.09, 0.09), centre=(0.09, 0.0), hold_depth=0.02, side_grasp=False, radius=0.09)
+    glass = Held(box=(-0.04, 0.04, -0.05, 0.05), centre=(0.0, 0.0), hold_depth=0.03, side_grasp=True, radius=0.035)
+    bowl_in = [[0.5, 0.0, 0.07, False]]
+    glass_in = [[0.5, 0.0, 0.035, True]]
+    assert any(sp.on_top for sp in spots(rack, dish, 0.0, bowl_in, (0.0, 0.0), margin=0.0))
+    for sp in spots(rack, dish, 0.0, glass_in, (0.0, 0.0), margin=0.0):
+        assert math.dist(sp.centre, (0.5, 0.0)) >= 0.09 + 0.035 - 1e-9
+    for sp in spots(rack, glass, 0.0, bowl_in, (0.0, 0.0), margin=0.0):
+        assert math.dist(sp.centre, (0.5, 0.0)) >= 0.07 + 0.035 - 1e-9
+
+
 def test_move_base_stops_short_of_a_keep_out_area_and_may_always_move_away():
     robot = load_robot("hsr")  # footprint radius 0.215 m, so 0.265 m with the default clearance
     behind = ((-0.5, -0.5), (-0.1, -0.5), (-0.1, 0.5), (-0.5, 0.5))  # a dishwasher 0.35 m behind the base
