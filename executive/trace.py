@@ -423,6 +423,7 @@ _COLOURS = {"RUNNING": "#3b7dd8", "SUCCESS": "#2e9e4f", "FAILURE": "#d64541"}
 def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, title: str | None = None) -> Path:
     """Draw each node's status over sim time (rows parents first, indented by depth) into a PNG."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
@@ -438,41 +439,29 @@ def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, titl
     fig = Figure(figsize=(11, height), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(111)
-    period = _period(trace) or end_t / 500.0
+    start_t = float(trace.header.get("start_time", 0.0))
+    period = max(_period(trace), (end_t - start_t) / 800.0)  # a finish stays at least a pixel wide
+    # RUNNING in full colour; a finish (SUCCESS / FAILURE) as a full-colour block one tick wide, and the status it
+    # keeps afterwards (until its parent resets it) faded. One collection per look: drawing is per artist.
+    looks: dict[tuple[str, float], list] = {}
     for row, i in enumerate(rows):
-        # RUNNING in full colour; a finish (SUCCESS / FAILURE) as a full-colour block one tick wide, and the
-        # status it keeps afterwards (until its parent resets it) faded
-        for status in ("RUNNING", "SUCCESS", "FAILURE"):
-            spans_i = [(s, e) for s, e, st in spans[i] if st == status]
-            if not spans_i:
+        y0, y1 = row - 0.38, row + 0.38
+        for s, e, status in spans[i]:
+            if status not in _COLOURS:
                 continue
-            if status == "RUNNING":
-                ax.broken_barh(
-                    [(s, max(e - s, period)) for s, e in spans_i],
-                    (row - 0.38, 0.76),
-                    facecolors=_COLOURS[status],
-                    linewidth=0,
-                )
-                continue
-            ax.broken_barh(
-                [(s, e - s) for s, e in spans_i if e - s > period],
-                (row - 0.38, 0.76),
-                facecolors=_COLOURS[status],
-                alpha=0.22,
-                linewidth=0,
-            )
-            ax.broken_barh(
-                [(s, period) for s, _ in spans_i],
-                (row - 0.38, 0.76),
-                facecolors=_COLOURS[status],
-                linewidth=0,
-            )
+            bars = [(s, max(e - s, period), 1.0)] if status == "RUNNING" else [(s, period, 1.0)]
+            if status != "RUNNING" and e - s > period:
+                bars.append((s, e - s, 0.22))
+            for x, w, alpha in bars:
+                looks.setdefault((status, alpha), []).append([(x, y0), (x + w, y0), (x + w, y1), (x, y1)])
+    for (status, alpha), verts in sorted(looks.items(), key=lambda kv: kv[0][1]):
+        ax.add_collection(PolyCollection(verts, facecolors=_COLOURS[status], alpha=alpha, linewidths=0))
     ax.set_yticks(range(len(rows)))
     ax.set_yticklabels(["  " * depth[i] + nodes[i]["name"][:40] for i in rows], fontsize=7, family="monospace")
     ax.set_ylim(max(len(rows), 1) - 0.5, -0.5)
     if not rows:
         ax.text(0.5, 0.5, "no node finished a tick", transform=ax.transAxes, ha="center", fontsize=9)
-    ax.set_xlim(float(trace.header.get("start_time", 0.0)), end_t)
+    ax.set_xlim(start_t, end_t)
     ax.set_xlabel("sim time (s)")
     ax.grid(axis="x", alpha=0.3)
     for rec in trace.records:
@@ -500,7 +489,10 @@ def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, titl
             transform=ax.transAxes,
             fontsize=7,
         )
-    fig.tight_layout()
+    # margins by hand (tight_layout would draw the whole figure once more): the labels are monospace
+    longest = max((2 * depth[i] + len(nodes[i]["name"][:40]) for i in rows), default=10)
+    left = min(0.5, (longest * 7 * 0.6 / 72 + 0.25) / 11)
+    fig.subplots_adjust(left=left, right=0.99, top=1.0 - 0.55 / height, bottom=0.55 / height)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out)

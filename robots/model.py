@@ -8,6 +8,7 @@ left, z up).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import importlib
 import pathlib
@@ -26,6 +27,32 @@ ROBOTS_DIR = pathlib.Path(__file__).resolve().parent
 def known_robots() -> list[str]:
     """Names of the robots that have a profile in this package."""
     return sorted(p.parent.name for p in ROBOTS_DIR.glob("*/profile.yaml"))
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmReach:
+    """The first arm joint moves on the segment `low`-`high` with the torso; the grasp frame stays within `radius`
+    of it. With more than one torso joint the segment is only an estimate (`exact_torso` False)."""
+
+    low: np.ndarray
+    high: np.ndarray
+    radius: float
+    exact_torso: bool
+
+    def distance(self, points) -> np.ndarray:
+        """For each point (N x 3, base frame): its distance from the nearest shoulder position."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        axis = self.high - self.low
+        length2 = float(axis @ axis)
+        t = np.zeros(len(points)) if length2 < 1e-12 else np.clip((points - self.low) @ axis / length2, 0.0, 1.0)
+        return np.linalg.norm(points - (self.low + t[:, None] * axis), axis=1)
+
+    def beyond(self, points, slack: float = 0.0) -> np.ndarray:
+        """For each point (N x 3, base frame): whether it lies more than `slack` outside the bound (never, when
+        the torso segment is only an estimate)."""
+        if not self.exact_torso:
+            return np.zeros(len(np.atleast_2d(points)), dtype=bool)
+        return self.distance(points) > self.radius + slack
 
 
 class Robot:
@@ -256,6 +283,31 @@ class Robot:
         values = np.array([q.get(n, c) for n, c in zip(g.joints, g.closed, strict=True)], dtype=float)
         s = float(np.mean((values - self._grip_closed) / span))
         return g.min_opening + s * (g.max_opening - g.min_opening)
+
+    @functools.cached_property
+    def arm_reach(self) -> ArmReach:
+        """A bound on where the grasp frame can be: within `radius` of the first arm joint, wherever the torso
+        puts that joint (base frame). No IK solution lies outside it; many points inside have none."""
+        model = self.model
+        shoulder = model.getJointId(self.profile.planning_groups.arm[0])
+        grasp = model.frames[self.frame_id(self.profile.grasp_frame)]
+        radius = float(np.linalg.norm(grasp.placement.translation))
+        jid = grasp.parentJoint
+        while jid != shoulder:
+            if jid == 0:
+                raise RobotError(f"{self.name}: the grasp frame does not hang below {model.names[shoulder]}")
+            radius += float(np.linalg.norm(model.jointPlacements[jid].translation))
+            parent = model.parents[jid]
+            if parent != shoulder and "Prismatic" in model.joints[parent].shortname():
+                radius += float(self.upper[model.joints[parent].idx_q] - self.lower[model.joints[parent].idx_q])
+            jid = parent
+        torso = list(self.profile.planning_groups.torso)
+        ends = []
+        for at_upper in (False, True):
+            q = {j: self.limits(j)[1] if at_upper else self.limits(j)[0] for j in torso}
+            pin.forwardKinematics(model, self.data, self.q_vector(q))
+            ends.append(self.data.oMi[shoulder].translation.copy())
+        return ArmReach(ends[0], ends[1], radius, exact_torso=len(torso) <= 1)
 
     # -- inverse kinematics ----------------------------------------------------------------------------------
     def solve_ik(

@@ -27,6 +27,7 @@ from skills.clearance import (
     to_map,
 )
 from skills.kinematics import (
+    OUT_OF_REACH,
     PlanningError,
     arm_waypoint,
     current_joints,
@@ -370,6 +371,19 @@ class Place(ActionSkill):
             {**q, **self.robot.named_pose(p)} for p in ("pregrasp_high", "home") if p in self.robot.profile.named_poses
         ]
 
+    def _within_reach(self, name: str, candidates: list[Spot], z: float, odom: Pose2D, slack: float) -> list[Spot]:
+        """The spots whose release point (at height `z`) the arm may reach from `odom`, `slack` to spare; no IK
+        is tried for the others."""
+        if not candidates:
+            return candidates
+        hands = np.array([[*s.hand[:2], z] for s in candidates])
+        base = (hands - [odom.x, odom.y, 0.0]) @ odom.matrix()[:3, :3]  # into the base frame
+        beyond = self.robot.arm_reach.beyond(base, slack)
+        kept = [s for s, out in zip(candidates, beyond, strict=True) if not out]
+        if not kept:
+            self._why.append(f"{name}: every free spot is out of the arm's reach from here")
+        return kept
+
     def find(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
         """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none."""
         prm = self.params
@@ -384,6 +398,7 @@ class Place(ActionSkill):
                     f"{name}: no free spot for the object and fingers ({c1 - c0:.2f} x {g1 - g0:.2f} m, hand "
                     "not counted)"
                 )
+            candidates = self._within_reach(name, candidates, z, odom, OUT_OF_REACH)
             for spot in _budget(candidates, prm.max_spots):
                 try:
                     return plan_spot(
@@ -415,9 +430,16 @@ class Place(ActionSkill):
         rot_now = grasp_frame_pose(robot, q)[:3, :3]
         d = prm.base_adjust
         bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
+        reach = robot.arm_reach
+        shoulder_moves = math.hypot(max(d, prm.base_forward), d) + float(
+            np.linalg.norm(reach.high[:2]) * prm.base_turn
+        )
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
-            for spot in _budget(self._spots(name, held, q, odom), prm.max_base_spots):
+            candidates = self._within_reach(
+                name, self._spots(name, held, q, odom), z, odom, OUT_OF_REACH + shoulder_moves
+            )
+            for spot in _budget(candidates, prm.max_base_spots):
                 release = odom.inverse_transform_point([spot.hand[0], spot.hand[1], z])
                 rot = rot_z(spot.turn) @ rot_now
                 res = robot.solve_ik(
@@ -426,6 +448,7 @@ class Place(ActionSkill):
                     base="planar",
                     base_seed=Pose2D(0.0, 0.0, 0.0),
                     base_bounds=bounds,
+                    give_up_beyond=OUT_OF_REACH,
                 )
                 if not res.success or res.base is None:
                     continue

@@ -111,6 +111,18 @@ def test_planar_base_reaches_a_far_target(name):
     assert bounds[0][0] - 1e-9 <= res2.base.x <= bounds[0][1] + 1e-9
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_arm_reach_bounds_every_configuration_and_is_tight(name):
+    robot = load_robot(name)
+    reach = robot.arm_reach
+    points = np.array([t[:3, 3] for _, t in _random_targets(robot, 2000, seed=4)])
+    assert not reach.beyond(points).any(), "no configuration puts the hand outside the bound"
+    up = reach.high + [0.0, 0.0, reach.radius + 0.01]  # straight above the highest shoulder
+    assert reach.beyond([up, reach.low + [0.0, 0.0, -reach.radius - 0.01]]).all()
+    assert not robot.solve_ik(np.block([[np.eye(3), up[:, None]], [0, 0, 0, 1]])).success
+    assert reach.distance(points).max() > reach.radius - 0.05, "the bound is close: some configuration nears it"
+
+
 def test_unreachable_target_fails_cleanly():
     robot = load_robot("hsr")
     target = np.eye(4)

@@ -17,7 +17,7 @@ from skills.kinematics import grasp_frame_pose, pose_matrix
 from skills.manipulation import Grasp, Holding, Lift, Reach
 from skills.navigation import MoveBase
 from skills.place import ApproachRegion, Place
-from skills.placing import Held, spots
+from skills.placing import Held, held_object, spots
 from skills.tabletop import distance_outside_table, to_record
 from tests.skills.fakes import bb_get, bb_set, make_arena, make_context, make_info, setup_all, tick_until_done
 
@@ -236,6 +236,21 @@ def test_place_uses_the_first_reachable_preferred_region_and_releases_low(robot_
     assert kinds == expected  # above, slow descent, open, back up
     assert "open" in ctx.body.motions[-2].command
     assert math.hypot(ctx.body.pose.x, ctx.body.pose.y) <= 0.4 * math.sqrt(2) + 1e-6
+
+
+def test_place_tries_no_ik_for_spots_out_of_the_arms_reach(monkeypatch):
+    robot, ctx = _holding("tiago")
+    p = Place("place", params=Place.Params(preferences={"tableware": ["lower_rack"]}))  # 2 m to the left
+    p.context, p._why = ctx, []
+    calls = []
+    real = type(robot).solve_ik
+    monkeypatch.setattr(type(robot), "solve_ik", lambda self, *a, **k: calls.append(1) or real(self, *a, **k))
+    held = held_object(bb_get("/task/grasp"), bb_get("/task/target"), 0.008)
+    q = dict(ctx.body.joints)
+    assert p.find(["lower_rack"], held, ctx.body.pose, q) is None
+    assert p.find_with_base(["lower_rack"], held, ctx.body.pose, q) is None
+    assert calls == []
+    assert p._why == ["lower_rack: every free spot is out of the arm's reach from here"] * 2
 
 
 def test_approach_region_drives_where_the_preferred_region_is_reachable():
