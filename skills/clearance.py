@@ -92,15 +92,37 @@ def path_clear(
     margin: float = 0.04,
     resolution: float = 0.05,
     hand_margin: float = 0.0,
+    objects=(),
 ) -> bool:
     """Whether the joint-space legs from `q_start` through `waypoints` keep the arm off the table: its link
     origins `margin` away, and the corners of the hand's collision shapes (a finger's origin is at its root, not
-    its tip) `hand_margin` away, since the hand goes close to the table on purpose (a glass's pre-grasp)."""
-    return not any(
-        hits_table(arena, arm_points(robot, qi, odom), margin)
-        or hits_table(arena, to_map(hand_corner_points(robot, qi), odom), hand_margin)
-        for qi in leg_samples(q_start, waypoints, resolution)
-    )
+    its tip) `hand_margin` away, since the hand goes close to the table on purpose (a glass's pre-grasp).
+    `objects`: boxes (as `object_boxes` gives them) that neither may enter on the way; the end itself, where
+    the caller wants the hand to be, is not checked against them."""
+    samples = list(leg_samples(q_start, waypoints, resolution))
+    for k, qi in enumerate(samples):
+        arm = arm_points(robot, qi, odom)
+        hand = to_map(hand_corner_points(robot, qi), odom)
+        if hits_table(arena, arm, margin) or hits_table(arena, hand, hand_margin):
+            return False
+        if objects and k < len(samples) - 1 and (inside_any(arm, objects) or inside_any(hand, objects)):
+            return False
+    return True
+
+
+def object_boxes(records, arena, margin: float = 0.02) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Boxes (lower and upper corner, map frame) around perceived objects on the table: their extent along the
+    table's sides (a record's `size`) and their height, grown by `margin`, from the table top up."""
+    c, s = abs(math.cos(arena.table_yaw)), abs(math.sin(arena.table_yaw))
+    base = float(arena.table_height)
+    out = []
+    for rec in records:
+        centre = np.asarray(rec.get("center", rec["centroid"]), dtype=float)
+        sx, sy, sz = (float(v) for v in rec.get("size", (0.0, 0.0, 0.0)))
+        half = np.array([0.5 * (c * sx + s * sy) + margin, 0.5 * (s * sx + c * sy) + margin])
+        top = base + float(rec.get("height", sz)) + margin
+        out.append((np.array([*(centre[:2] - half), base]), np.array([*(centre[:2] + half), top])))
+    return out
 
 
 def safe_transit(
@@ -111,10 +133,12 @@ def safe_transit(
     arena,
     margin: float = 0.04,
     strict: bool = False,
+    objects=(),
 ) -> list[dict] | None:
-    """Arm waypoints from `q_from` to `q_to` that keep the arm off the table: the torso-first/arm-first
-    transit, or one through the profile's `pregrasp_high` pose, or one through the torso raised to its top
-    (the first that is clear; when none is, the plain transit, or None with `strict`)."""
+    """Arm waypoints from `q_from` to `q_to` that keep the arm off the table (and out of `objects`, see
+    `path_clear`): the torso-first/arm-first transit, or one through the profile's `pregrasp_high` pose, or one
+    through the torso raised to its top (the first that is clear; when none is, the plain transit, or None with
+    `strict`)."""
     q_from = dict(q_from)
     options = [transit(robot, q_from, q_to)]
     poses = robot.profile.named_poses
@@ -132,7 +156,7 @@ def safe_transit(
             high_top = {**high, **{j: top[j] for j in torso}}
             options.append([arm_waypoint(robot, top), arm_waypoint(robot, high_top)] + transit(robot, high_top, q_to))
     for path in options:
-        if path_clear(robot, q_from, path, odom, arena, margin):
+        if path_clear(robot, q_from, path, odom, arena, margin, objects=objects):
             return path
     return None if strict else options[0]
 
@@ -174,7 +198,8 @@ def dishwasher_boxes_by_name(arena, margin: float = GROW) -> dict[str, tuple[np.
     return out
 
 
-def _inside_any(points: np.ndarray, boxes) -> bool:
+def inside_any(points: np.ndarray, boxes) -> bool:
+    """Whether any of the points (N x 3) lies in any of the (lower corner, upper corner) boxes."""
     return any(np.any(np.all((points >= lo) & (points <= hi), axis=1)) for lo, hi in boxes)
 
 
@@ -218,7 +243,7 @@ def arm_clear_of_boxes(
     box but `hand_boxes`.
     """
     body = _map_points(robot, _body_frames(robot), q, odom)
-    if _inside_any(body, boxes):
+    if inside_any(body, boxes):
         return False
     if not hand_links(robot):
         return True
@@ -226,11 +251,11 @@ def arm_clear_of_boxes(
     shrink = np.full(3, GROW - gap)
     lift = np.array([GROW - gap, GROW - gap, 0.0])  # the boxes reach down to the floor: keep their bottoms
     others = [(lo + lift, hi - shrink) for lo, hi in other_boxes(boxes, hand_boxes)]
-    if _inside_any(hand, others):
+    if inside_any(hand, others):
         return False
     if carried is not None and len(carried):
         g = grasp_frame_pose(robot, q)
-        if _inside_any(to_map(carried @ g[:3, :3].T + g[:3, 3], odom), others):
+        if inside_any(to_map(carried @ g[:3, :3].T + g[:3, 3], odom), others):
             return False
     for lo, hi in hand_boxes:
         lo, hi = lo + lift, hi - shrink  # the real box grown by `gap`

@@ -18,7 +18,15 @@ from executive.registry import skill
 from executive.skill import In, Out, Skill, SkillParams
 from robots.body import Pose2D
 from skills.action import Abort, ActionParams, ActionSkill, Wait
-from skills.clearance import arm_clear_of_table, arm_points, safe_transit
+from skills.clearance import (
+    arm_clear_of_table,
+    arm_points,
+    inside_any,
+    object_boxes,
+    path_clear,
+    safe_transit,
+    to_map,
+)
 from skills.grasping import GraspGeometry
 from skills.kinematics import (
     OUT_OF_REACH,
@@ -28,10 +36,17 @@ from skills.kinematics import (
     current_joints,
     finger_tip_depth,
     grasp_frame_pose,
+    hand_corner_points,
     pose_matrix,
+    solve_line,
     solve_pose,
+    transit,
 )
+from skills.perceive import same_object
 from skills.reaching import plan_lift, plan_reach
+
+
+STANDING = 0.04  # m: a perceived object taller than this stands up and tips over when the hand knocks it
 
 
 def closed_on_nothing(robot, opening: float, margin: float) -> bool:
@@ -66,20 +81,50 @@ def grasp_record(plan, odom, target: dict, table_height: float, opening_before: 
     }
 
 
+def _rise(robot, q: dict, height: float) -> list[dict]:
+    """Configurations moving the hand from its pose at `q` straight up by `height` (empty when the IK cannot)."""
+    hand = grasp_frame_pose(robot, q)
+    try:
+        return solve_line(robot, hand[:3, 3], hand[:3, 3] + [0.0, 0.0, height], hand[:3, :3], q, what="rise")
+    except PlanningError:
+        return []
+
+
+def transit_over_objects(robot, q_from: dict, q_to: dict, odom, arena, objects, rise: float) -> list[dict]:
+    """Arm waypoints from `q_from` to `q_to` clear of the table and of the `objects` boxes: a `safe_transit`, or
+    one that goes `rise` metres straight up first, over to as high above `q_to`'s hand pose and straight down to
+    it (the hand turns only up there). When neither is clear of the objects, the table-only transit."""
+    path = safe_transit(robot, q_from, q_to, odom, arena, strict=True, objects=objects)
+    if path is not None or not objects:
+        return path if path is not None else safe_transit(robot, q_from, q_to, odom, arena)
+    up_from, up_to = _rise(robot, q_from, rise), _rise(robot, q_to, rise)
+    if len(up_from) > 1 and len(up_to) > 1:
+        path = [arm_waypoint(robot, w) for w in up_from[1:]]
+        path += transit(robot, up_from[-1], up_to[-1]) + [arm_waypoint(robot, w) for w in reversed(up_to[:-1])]
+        if path_clear(robot, q_from, path, odom, arena, objects=objects):
+            return path
+    return safe_transit(robot, q_from, q_to, odom, arena)
+
+
 @skill("reach")
 class Reach(ActionSkill):
     """Bring the open hand to the target's class-specific grasp pose: above, pre-grasp, slow straight approach.
 
-    Reads `target` (map-frame record). Writes `grasp` (the executed grasp: map-frame position, approach and
-    closing axes, hold depth). RUNNING while the gripper opens and the arm moves; SUCCESS with the hand at the
-    grasp pose; FAILURE when no IK plan exists from where the robot stands, a motion fails (e.g. blocked), or
-    `timeout` passes. Halting cancels the arm motion.
+    Reads `target` (map-frame record) and, when present, `objects` (what else is on the table). Writes `grasp`
+    (the executed grasp: map-frame position, approach and closing axes, hold depth). The way to above the
+    pre-grasp keeps the arm out of the target's and the other objects' boxes (`skills.clearance.object_boxes`)
+    where it can. RUNNING while the gripper opens and the arm moves; SUCCESS with the hand at the grasp pose;
+    FAILURE when no IK plan exists from where the robot stands, a motion fails (e.g. blocked), or `timeout`
+    passes. Halting cancels the arm motion.
     """
 
     class Params(ActionParams):
         timeout: float = Field(45.0, ge=0.0, description="sim seconds for the whole reach")
         geometry: GraspGeometry = Field(default_factory=GraspGeometry, description="class-specific grasp numbers")
         transit_height: float = Field(0.08, ge=0.0, description="transit point this far above the pre-grasp (m)")
+        rise: float = Field(
+            0.12, ge=0.0, description="when no transit keeps clear of the objects, come down onto it from this high"
+        )
         speed_scale: float = Field(0.3, gt=0.0, le=1.0, description="speed of the final approach")
         step: float = Field(0.02, gt=0.0, description="spacing of the straight-line waypoints (m)")
         opening: float | None = Field(
@@ -88,17 +133,30 @@ class Reach(ActionSkill):
 
     ports = {
         "target": In(dict, "/task/target", "the object to grasp"),
+        "objects": In(list, "/perception/objects", "the objects seen on the table", required=False),
         "grasp": Out(dict, "/task/grasp", "the grasp executed"),
     }
 
     def run(self):
         prm = self.params
         target = self.read("target")
+        others = [r for r in self.read("objects", None) or [] if not same_object(r, target, 0.1, 0.02)]
+        keep_out = object_boxes([target, *others], self.arena)
+        # on its way down the open hand keeps out of what stands up and tips over (a glass, a bowl); it may brush
+        # what lies flat. No margin: it comes down close to them on purpose.
+        beside = object_boxes([r for r in others if float(r.get("height", 0.0)) > STANDING], self.arena, margin=0.0)
         odom = self.body.odometry()
         q = current_joints(self.robot, self.body)
+        opened = self.robot.gripper_joint_values(prm.opening)  # the fingers are open on the way
         seed = dict(q)
         if "pregrasp_high" in self.robot.profile.named_poses:  # solutions near a pose above the table
             seed.update(self.robot.named_pose("pregrasp_high"))
+
+        def clear(qq):  # the elbow off the table, and the open hand off the other objects on its way down
+            if not arm_clear_of_table(self.robot, qq, odom, self.arena):
+                return False
+            return not beside or not inside_any(to_map(hand_corner_points(self.robot, {**qq, **opened}), odom), beside)
+
         try:
             plan = plan_reach(
                 self.robot,
@@ -110,7 +168,7 @@ class Reach(ActionSkill):
                 finger_tip_depth(self.robot),
                 transit_height=prm.transit_height,
                 step=prm.step,
-                clear=lambda qq: arm_clear_of_table(self.robot, qq, odom, self.arena),
+                clear=clear,
             )
         except PlanningError as exc:
             raise Abort(str(exc)) from exc
@@ -118,7 +176,7 @@ class Reach(ActionSkill):
         yield self.body.gripper.open(prm.opening)
         self.feedback_message = "moving above the pre-grasp"
         yield self.body.arm.follow(
-            safe_transit(self.robot, q, plan.above, odom, self.arena)
+            transit_over_objects(self.robot, q, plan.above, odom, self.arena, keep_out, prm.rise)
             + [arm_waypoint(self.robot, w) for w in plan.descent[1:]]
         )
         self.feedback_message = "approaching slowly"
