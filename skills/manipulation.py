@@ -113,7 +113,8 @@ class Reach(ActionSkill):
     Reads `target` (map-frame record) and, when present, `objects` (what else is on the table). Writes `grasp`
     (the executed grasp: map-frame position, approach and closing axes, hold depth). The way to above the
     pre-grasp keeps the arm out of the target's and the other objects' boxes (`skills.clearance.object_boxes`)
-    where it can. RUNNING while the gripper opens and the arm moves; SUCCESS with the hand at the grasp pose;
+    where it can, and so does the open hand on its way down past a standing object (a grasp that brushes one is
+    the last resort). RUNNING while the gripper opens and the arm moves; SUCCESS with the hand at the grasp pose;
     FAILURE when no IK plan exists from where the robot stands, a motion fails (e.g. blocked), or `timeout`
     passes. Halting cancels the arm motion.
     """
@@ -142,8 +143,8 @@ class Reach(ActionSkill):
         target = self.read("target")
         others = [r for r in self.read("objects", None) or [] if not same_object(r, target, 0.1, 0.02)]
         keep_out = object_boxes([target, *others], self.arena)
-        # on its way down the open hand keeps out of what stands up and tips over (a glass, a bowl); it may brush
-        # what lies flat. No margin: it comes down close to them on purpose.
+        # on its way down the open hand keeps out of what stands up and tips over (a glass, a bowl) where it can;
+        # it may brush what lies flat. No margin: it comes down close to them on purpose.
         beside = object_boxes([r for r in others if float(r.get("height", 0.0)) > STANDING], self.arena, margin=0.0)
         odom = self.body.odometry()
         q = current_joints(self.robot, self.body)
@@ -152,26 +153,34 @@ class Reach(ActionSkill):
         if "pregrasp_high" in self.robot.profile.named_poses:  # solutions near a pose above the table
             seed.update(self.robot.named_pose("pregrasp_high"))
 
-        def clear(qq):  # the elbow off the table, and the open hand off the other objects on its way down
-            if not arm_clear_of_table(self.robot, qq, odom, self.arena):
-                return False
-            return not beside or not inside_any(to_map(hand_corner_points(self.robot, {**qq, **opened}), odom), beside)
+        def off_table(qq):  # the elbow off the table
+            return arm_clear_of_table(self.robot, qq, odom, self.arena)
 
-        try:
-            plan = plan_reach(
-                self.robot,
-                target,
-                odom,
-                seed,
-                self.arena.table_height,
-                prm.geometry,
-                finger_tip_depth(self.robot),
-                transit_height=prm.transit_height,
-                step=prm.step,
-                clear=clear,
-            )
-        except PlanningError as exc:
-            raise Abort(str(exc)) from exc
+        def off_objects(qq):  # ... and the open hand off the standing objects on its way down
+            hand = to_map(hand_corner_points(self.robot, {**qq, **opened}), odom)
+            return off_table(qq) and not inside_any(hand, beside)
+
+        # a grasp that keeps off the other objects if there is one, else one that may brush them
+        plan, errors = None, []
+        for clear in ([off_objects] if beside else []) + [off_table]:
+            try:
+                plan = plan_reach(
+                    self.robot,
+                    target,
+                    odom,
+                    seed,
+                    self.arena.table_height,
+                    prm.geometry,
+                    finger_tip_depth(self.robot),
+                    transit_height=prm.transit_height,
+                    step=prm.step,
+                    clear=clear,
+                )
+                break
+            except PlanningError as exc:
+                errors.append(str(exc))
+        if plan is None:
+            raise Abort(errors[-1])
         self.feedback_message = "opening the gripper"
         yield self.body.gripper.open(prm.opening)
         self.feedback_message = "moving above the pre-grasp"
