@@ -102,6 +102,17 @@ def test_reach_grasp_lift_command_the_planned_motions(robot_name):
     assert back @ to_robot >= -1e-3
 
 
+def test_reach_brushes_a_standing_object_when_no_grasp_keeps_off_it():
+    robot, ctx, rec = _at_reach_pose("tiago")
+    glass = {**_rec("glass", (0.8, 0.05, TABLE + 0.06), (0.074, 0.074, 0.115)), "colour": "blue"}
+    bb_set("/perception/objects", [rec, glass])  # a glass standing on the fork: every grasp's hand enters it
+    reach = Reach("reach")
+    reach.setup(context=ctx)
+    assert tick_until_done(reach, ctx) == Status.SUCCESS
+    hand = ctx.body.pose.transform_point(grasp_frame_pose(robot, ctx.body.joints)[:3, 3])
+    assert np.allclose(hand[:2], [0.8, 0.05], atol=0.004), "the last resort: the grasp that brushes it"
+
+
 def test_an_empty_close_fails_the_grasp_when_asked():
     robot, ctx, _ = _at_reach_pose("hsr")
     ctx.body.close_to = robot.profile.gripper.min_opening
