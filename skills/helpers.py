@@ -10,13 +10,11 @@ from executive.skill import In, Skill, SkillParams
 from skills.action import Abort, ActionParams, ActionSkill, Wait
 from skills.clearance import safe_transit
 from skills.kinematics import (
-    PlanningError,
     arm_joints,
     arm_waypoint,
     current_joints,
-    grasp_frame_pose,
     joint_distance,
-    solve_line,
+    straight_up,
 )
 from skills.tabletop import add_failure
 
@@ -58,18 +56,7 @@ class MoveArm(ActionSkill):
             raise Abort(f"named pose {prm.pose!r} moves no arm or torso joint")
         q = current_joints(robot, self.body)
         if prm.lift_first > 0 and joint_distance(robot, q, {**q, **goal}) > prm.tolerance:
-            hand = grasp_frame_pose(robot, q)
-            try:
-                up = solve_line(
-                    robot,
-                    hand[:3, 3],
-                    hand[:3, 3] + [0.0, 0.0, prm.lift_first],
-                    hand[:3, :3],
-                    q,
-                    what="lift before moving",
-                )
-            except PlanningError:
-                up = []
+            up = straight_up(robot, q, prm.lift_first, what="lift before moving")
             if len(up) > 1:
                 yield self.body.arm.follow([arm_waypoint(robot, w) for w in up[1:]], speed_scale=prm.speed_scale)
                 q = current_joints(robot, self.body)

@@ -117,6 +117,16 @@ def solve_line(
     return out
 
 
+def straight_up(robot, q: Mapping[str, float], height: float, what: str = "rise") -> list[dict[str, float]]:
+    """Configurations moving the hand from its pose at `q` straight up by `height`, its rotation kept (empty
+    when the IK cannot)."""
+    hand = grasp_frame_pose(robot, q)
+    try:
+        return solve_line(robot, hand[:3, 3], hand[:3, 3] + [0.0, 0.0, height], hand[:3, :3], q, what=what)
+    except PlanningError:
+        return []
+
+
 def joint_distance(robot, a: Mapping[str, float], b: Mapping[str, float]) -> float:
     """Largest difference of the arm joints between two configurations."""
     return max((abs(float(a.get(j, 0.0)) - float(b.get(j, 0.0))) for j in arm_joints(robot)), default=0.0)

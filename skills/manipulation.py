@@ -38,13 +38,12 @@ from skills.kinematics import (
     grasp_frame_pose,
     hand_corner_points,
     pose_matrix,
-    solve_line,
     solve_pose,
+    straight_up,
     transit,
 )
 from skills.perceive import same_object
 from skills.reaching import plan_lift, plan_reach
-
 
 STANDING = 0.04  # m: a perceived object taller than this stands up and tips over when the hand knocks it
 
@@ -81,23 +80,16 @@ def grasp_record(plan, odom, target: dict, table_height: float, opening_before: 
     }
 
 
-def _rise(robot, q: dict, height: float) -> list[dict]:
-    """Configurations moving the hand from its pose at `q` straight up by `height` (empty when the IK cannot)."""
-    hand = grasp_frame_pose(robot, q)
-    try:
-        return solve_line(robot, hand[:3, 3], hand[:3, 3] + [0.0, 0.0, height], hand[:3, :3], q, what="rise")
-    except PlanningError:
-        return []
-
-
 def transit_over_objects(robot, q_from: dict, q_to: dict, odom, arena, objects, rise: float) -> list[dict]:
     """Arm waypoints from `q_from` to `q_to` clear of the table and of the `objects` boxes: a `safe_transit`, or
     one that goes `rise` metres straight up first, over to as high above `q_to`'s hand pose and straight down to
     it (the hand turns only up there). When neither is clear of the objects, the table-only transit."""
+    if not objects:
+        return safe_transit(robot, q_from, q_to, odom, arena)
     path = safe_transit(robot, q_from, q_to, odom, arena, strict=True, objects=objects)
-    if path is not None or not objects:
-        return path if path is not None else safe_transit(robot, q_from, q_to, odom, arena)
-    up_from, up_to = _rise(robot, q_from, rise), _rise(robot, q_to, rise)
+    if path is not None:
+        return path
+    up_from, up_to = straight_up(robot, q_from, rise), straight_up(robot, q_to, rise)
     if len(up_from) > 1 and len(up_to) > 1:
         path = [arm_waypoint(robot, w) for w in up_from[1:]]
         path += transit(robot, up_from[-1], up_to[-1]) + [arm_waypoint(robot, w) for w in reversed(up_to[:-1])]

@@ -431,9 +431,7 @@ class Place(ActionSkill):
         d = prm.base_adjust
         bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
         reach = robot.arm_reach
-        shoulder_moves = math.hypot(max(d, prm.base_forward), d) + float(
-            np.linalg.norm(reach.high[:2]) * prm.base_turn
-        )
+        shoulder_moves = math.hypot(max(d, prm.base_forward), d) + float(np.linalg.norm(reach.high[:2]) * prm.base_turn)
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
             candidates = self._within_reach(

@@ -5,11 +5,11 @@ closing axis (projected on the floor) and `g` = up x c, both relative to the gra
 position of the grasp point over the region and a turn of the hand about the vertical; it is valid when the
 whole footprint (object and fingers) lies inside the region, a `margin` from its sides, so nothing is lowered
 onto a rack's wall, and a dish, bowl or glass does not overlap one placed before (`used` entries
-[x, y, radius, upright]) in a shallow region (a tray), nor a glass in any region. Valid placements are ranked: the gap between the object's rim and those of
-earlier placements in that region as wide as possible, up to `spacing` (spread them out; in a rack, where a
-dish may go onto a bowl, the spots on top of one come after every free one), then near the robot, then little
-turning; the first that the arm reaches by IK (straight down from above the spot, then straight back up) is
-the plan.
+[x, y, radius, upright]) in a shallow region (a tray), nor a glass in any region. Valid placements are ranked:
+the gap between the object's rim and those of earlier placements in that region as wide as possible, up to
+`spacing` (spread them out; in a rack, where a dish may go onto a bowl, the spots on top of one come after
+every free one), then near the robot, then little turning; the first that the arm reaches by IK (straight down
+from above the spot, then straight back up) is the plan.
 """
 
 from __future__ import annotations

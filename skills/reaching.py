@@ -159,7 +159,9 @@ def _plan_reach(
                     max_heading_error,
                 )
                 if clear is not None and not all(clear(q) for q in [*rp.descent, *rp.line]):
-                    raise PlanningError(f"the arm would touch the table or another object reaching the {record['class']}")
+                    raise PlanningError(
+                        f"the arm would touch the table or another object reaching the {record['class']}"
+                    )
             except GraspUnreachable as exc:
                 dead.add(index)
                 errors.append(str(exc))

@@ -309,8 +309,7 @@ class GripperClose(SimMotion):
         self.body = body
         g = body._gripper_spec
         self.fingers = tuple(g.joints)
-        self.followers = tuple(f for f, *_ in g.coupled)
-        self.joints = self.fingers + self.followers
+        self.joints = body._gripper_joints  # the fingers, then the joints coupled to them
         self.start = body._servo.measure(self.fingers)[0]
         self.closed = [g.closed[n] for n in self.fingers]
         self.delta = [c - q for c, q in zip(self.closed, self.start, strict=True)]

@@ -71,9 +71,9 @@ def test_finger_tips_in_the_table_count_though_every_link_origin_is_above_it():
 def test_object_boxes_span_a_record_along_the_tables_sides_from_its_top_up():
     arena = make_arena()  # top at 0.72
     fork = {"centroid": [1.0, 0.1, 0.73], "size": [0.16, 0.04, 0.01], "height": 0.012}
-    (lo, hi), = object_boxes([fork], arena, margin=0.02)
+    ((lo, hi),) = object_boxes([fork], arena, margin=0.02)
     assert np.allclose(lo, [0.90, 0.06, 0.72]) and np.allclose(hi, [1.10, 0.14, 0.752])
-    (lo, hi), = object_boxes([fork], replace(arena, table_yaw=math.pi / 2), margin=0.0)  # the sides turned
+    ((lo, hi),) = object_boxes([fork], replace(arena, table_yaw=math.pi / 2), margin=0.0)  # the sides turned
     assert np.allclose(lo[:2], [0.98, 0.02]) and np.allclose(hi[:2], [1.02, 0.18])
 
 
@@ -89,7 +89,8 @@ def test_a_transit_through_an_object_is_refused_and_one_goes_over_it():
     corners = hand_corner_points(robot, samples[len(samples) // 2])
     low = corners[corners[:, 2].argmin()]  # where the hand sweeps half way: a tall object stands there
     box = object_boxes([{"centroid": low, "size": [0.03, 0.03, 0.0], "height": low[2] - 0.71}], arena, 0.0)
-    assert path_clear(robot, ready, plain, odom, arena) and not path_clear(robot, ready, plain, odom, arena, objects=box)
+    assert path_clear(robot, ready, plain, odom, arena)
+    assert not path_clear(robot, ready, plain, odom, arena, objects=box)
     over = transit_over_objects(robot, ready, side, odom, arena, box, rise=0.12)
     assert over != plain and path_clear(robot, ready, over, odom, arena, objects=box)
     assert all(abs(over[-1][j] - v) < 1e-4 for j, v in arm_waypoint(robot, side).items())
