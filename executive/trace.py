@@ -417,15 +417,37 @@ def _period(trace: Trace) -> float:
     return 1.0 / rate if rate > 0 else 0.0
 
 
-_COLOURS = {"RUNNING": "#3b7dd8", "SUCCESS": "#2e9e4f", "FAILURE": "#d64541"}
+_COLOURS = {"RUNNING": (59, 125, 216), "SUCCESS": (46, 158, 79), "FAILURE": (214, 69, 65)}
+_FADED = 0.22  # how much of its colour the status a node keeps after it finished shows
+_ROW = 22  # pixels per node row
+_WIDTH = 1100
+
+
+def _faded(rgb: tuple[int, int, int], alpha: float) -> tuple[int, int, int]:
+    return tuple(round(255 + alpha * (c - 255)) for c in rgb)
+
+
+def _tick_step(span: float, most: int = 10) -> float:
+    """A round step (1, 2 or 5 times a power of ten) that gives at most `most` ticks over `span`."""
+    raw = max(span, 1e-9) / most
+    base = 10.0 ** math.floor(math.log10(raw))
+    return next(m * base for m in (1.0, 2.0, 5.0, 10.0) if m * base >= raw)
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    return ImageFont.load_default(size=size)  # FreeType's scalable default font (a bitmap one without FreeType)
 
 
 def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, title: str | None = None) -> Path:
-    """Draw each node's status over sim time (rows parents first, indented by depth) into a PNG."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.collections import PolyCollection
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Patch
+    """Draw each node's status over sim time (rows parents first, indented by depth) into a PNG.
+
+    RUNNING is drawn in full colour; a finish (SUCCESS / FAILURE) as a full-colour block one control period wide
+    (at least a pixel), and the status it keeps afterwards (until its parent resets it) faded. Dashed lines mark
+    the halts. Drawn with Pillow: it is written for every trial of an evaluation.
+    """
+    from PIL import Image, ImageDraw
 
     spans = intervals(trace)
     nodes = trace.nodes
@@ -433,67 +455,78 @@ def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, titl
     for node in nodes:
         if node["parent"] is not None:
             depth[node["id"]] = depth[node["parent"]] + 1
-    rows = [i for i in range(len(nodes)) if spans[i]][:max_rows]
-    end_t = max(trace.duration + _period(trace), 1e-3)
-    height = max(2.0, 0.28 * len(rows) + 1.2)
-    fig = Figure(figsize=(11, height), dpi=100)
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(111)
+    ticked = [i for i in range(len(nodes)) if spans[i]]
+    rows = ticked[:max_rows]
+    label_font, small, title_font = _font(11), _font(10), _font(13)
+    labels = [(12 * depth[i], nodes[i]["name"][:40]) for i in rows]
+    left = 16 + max((x + label_font.getlength(text) for x, text in labels), default=80.0)
+    left = int(min(left, _WIDTH / 2))
+    top, bottom, right = 34, 44, _WIDTH - 12
+    height = top + _ROW * max(len(rows), 1) + bottom
+    image = Image.new("RGB", (_WIDTH, height), "white")
+    draw = ImageDraw.Draw(image)
+
     start_t = float(trace.header.get("start_time", 0.0))
-    period = max(_period(trace), (end_t - start_t) / 800.0)  # a finish stays at least a pixel wide
-    # RUNNING in full colour; a finish (SUCCESS / FAILURE) as a full-colour block one tick wide, and the status it
-    # keeps afterwards (until its parent resets it) faded. One collection per look: drawing is per artist.
-    looks: dict[tuple[str, float], list] = {}
-    for row, i in enumerate(rows):
-        y0, y1 = row - 0.38, row + 0.38
+    end_t = max(trace.duration + _period(trace), start_t + 1e-3)
+    scale = (right - left) / (end_t - start_t)
+    period = max(_period(trace), 1.0 / scale)  # a finish stays at least a pixel wide
+
+    def x_of(t: float) -> float:
+        return left + (t - start_t) * scale
+
+    step = _tick_step(end_t - start_t)
+    tick = math.ceil(start_t / step) * step
+    plot_bottom = top + _ROW * max(len(rows), 1)
+    while tick <= end_t + 1e-9:
+        x = x_of(tick)
+        draw.line([(x, top), (x, plot_bottom)], fill=(232, 232, 232))
+        draw.line([(x, plot_bottom), (x, plot_bottom + 4)], fill="black")
+        draw.text((x, plot_bottom + 6), f"{tick:g}", fill="black", font=small, anchor="mt")
+        tick += step
+    draw.text(((left + right) / 2, height - 6), "sim time (s)", fill="black", font=label_font, anchor="md")
+
+    for row, (i, (indent, text)) in enumerate(zip(rows, labels, strict=True)):
+        y0, y1 = top + row * _ROW + 3, top + (row + 1) * _ROW - 3
+        draw.text((8 + indent, (y0 + y1) / 2), text, fill="black", font=label_font, anchor="lm")
         for s, e, status in spans[i]:
             if status not in _COLOURS:
                 continue
-            bars = [(s, max(e - s, period), 1.0)] if status == "RUNNING" else [(s, period, 1.0)]
+            colour = _COLOURS[status]
             if status != "RUNNING" and e - s > period:
-                bars.append((s, e - s, 0.22))
-            for x, w, alpha in bars:
-                looks.setdefault((status, alpha), []).append([(x, y0), (x + w, y0), (x + w, y1), (x, y1)])
-    for (status, alpha), verts in sorted(looks.items(), key=lambda kv: kv[0][1]):
-        ax.add_collection(PolyCollection(verts, facecolors=_COLOURS[status], alpha=alpha, linewidths=0))
-    ax.set_yticks(range(len(rows)))
-    ax.set_yticklabels(["  " * depth[i] + nodes[i]["name"][:40] for i in rows], fontsize=7, family="monospace")
-    ax.set_ylim(max(len(rows), 1) - 0.5, -0.5)
+                draw.rectangle([x_of(s), y0, x_of(e), y1], fill=_faded(colour, _FADED))
+            finish = max(e - s, period) if status == "RUNNING" else period
+            draw.rectangle([x_of(s), y0, max(x_of(s + finish) - 1, x_of(s)), y1], fill=colour)
     if not rows:
-        ax.text(0.5, 0.5, "no node finished a tick", transform=ax.transAxes, ha="center", fontsize=9)
-    ax.set_xlim(start_t, end_t)
-    ax.set_xlabel("sim time (s)")
-    ax.grid(axis="x", alpha=0.3)
+        draw.text(
+            ((left + right) / 2, top + _ROW / 2), "no node finished a tick", fill="black", font=label_font, anchor="mm"
+        )
     for rec in trace.records:
         if str(rec.get("note", "")).startswith("halted"):
-            ax.axvline(rec["t"], color="#444", linestyle="--", linewidth=1)
+            x = x_of(float(rec["t"]))
+            for y in range(top, plot_bottom, 8):
+                draw.line([(x, y), (x, min(y + 4, plot_bottom))], fill=(68, 68, 68), width=1)
+    draw.rectangle([left, top, right, plot_bottom], outline="black")
+
     status = trace.end["status"] if trace.end else "cut short"
-    ax.set_title(
-        title or f"{trace.header.get('tree', '')}: {status} at {trace.duration:.1f} s",
-        fontsize=10,
-        loc="left",
-    )
-    ax.legend(
-        handles=[Patch(color=c, label=s.lower()) for s, c in _COLOURS.items()],
-        loc="lower right",
-        bbox_to_anchor=(1.0, 1.0),
-        fontsize=7,
-        ncol=3,
-        frameon=False,
-    )
-    if len(rows) < sum(1 for s in spans if s):
-        ax.text(
-            0.0,
-            -0.08,
-            f"(first {len(rows)} of {sum(1 for s in spans if s)} ticked nodes)",
-            transform=ax.transAxes,
-            fontsize=7,
+    heading = title or f"{trace.header.get('tree', '')}: {status} at {trace.duration:.1f} s"
+    draw.text((left, top - 8), heading, fill="black", font=title_font, anchor="ld")
+    x = right
+    for name, colour in reversed(_COLOURS.items()):  # the legend, right-aligned above the plot
+        width = small.getlength(name.lower())
+        x -= width
+        draw.text((x, top - 9), name.lower(), fill="black", font=small, anchor="ld")
+        x -= 18
+        draw.rectangle([x, top - 18, x + 12, top - 11], fill=colour)
+        x -= 14
+    if len(rows) < len(ticked):
+        draw.text(
+            (left, plot_bottom + 22),
+            f"(first {len(rows)} of {len(ticked)} ticked nodes)",
+            fill="black",
+            font=small,
+            anchor="lt",
         )
-    # margins by hand (tight_layout would draw the whole figure once more): the labels are monospace
-    longest = max((2 * depth[i] + len(nodes[i]["name"][:40]) for i in rows), default=10)
-    left = min(0.5, (longest * 7 * 0.6 / 72 + 0.25) / 11)
-    fig.subplots_adjust(left=left, right=0.99, top=1.0 - 0.55 / height, bottom=0.55 / height)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
+    image.save(out, format="PNG")
     return out
