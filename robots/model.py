@@ -47,12 +47,22 @@ class ArmReach:
         t = np.zeros(len(points)) if length2 < 1e-12 else np.clip((points - self.low) @ axis / length2, 0.0, 1.0)
         return np.linalg.norm(points - (self.low + t[:, None] * axis), axis=1)
 
-    def beyond(self, points, slack: float = 0.0) -> np.ndarray:
-        """For each point (N x 3, base frame): whether it lies more than `slack` outside the bound (never, when
-        the torso segment is only an estimate)."""
+    def beyond(self, points, slack: float = 0.0, horizontal: float = 0.0) -> np.ndarray:
+        """For each point (N x 3, base frame): whether it lies more than `slack` outside the bound even when the
+        shoulder may also move up to `horizontal` sideways (a base move, which cannot raise or lower it). Never,
+        when the torso segment is only an estimate."""
+        points = np.atleast_2d(np.asarray(points, dtype=float))
         if not self.exact_torso:
-            return np.zeros(len(np.atleast_2d(points)), dtype=bool)
-        return self.distance(points) > self.radius + slack
+            return np.zeros(len(points), dtype=bool)
+        if horizontal <= 0.0:
+            return self.distance(points) > self.radius + slack
+        # a lower bound of the distance: the height outside the segment's span, and the horizontal distance from
+        # the segment's plan view less the move, each at its own nearest point
+        z0, z1 = sorted((float(self.low[2]), float(self.high[2])))
+        dz = np.maximum(0.0, np.maximum(z0 - points[:, 2], points[:, 2] - z1))
+        plan = ArmReach(np.r_[self.low[:2], 0.0], np.r_[self.high[:2], 0.0], self.radius, True)
+        dxy = np.maximum(0.0, plan.distance(np.c_[points[:, :2], np.zeros(len(points))]) - horizontal)
+        return np.hypot(dxy, dz) > self.radius + slack
 
 
 class Robot:

@@ -53,6 +53,7 @@ from skills.placing import (
 
 UP = np.array([0.0, 0.0, 1.0])
 PLACEMENTS_KEY = "placements"
+POSE_DOF = 6  # a hand position and orientation
 DEFAULT_SPACING = {"tableware": 0.03, "cutlery": 0.04}  # m between rims; cutlery (no rim) between centres
 DOWN_CLEARANCE = 0.04  # m between a carried object and the dishwasher's boxes it is lowered past
 DEFAULT_PREFERENCES = {"tableware": ["lower_rack", "rack", "upper_rack", "tray"], "cutlery": ["basket", "tray"]}
@@ -371,22 +372,31 @@ class Place(ActionSkill):
             {**q, **self.robot.named_pose(p)} for p in ("pregrasp_high", "home") if p in self.robot.profile.named_poses
         ]
 
-    def _within_reach(self, name: str, candidates: list[Spot], z: float, odom: Pose2D, slack: float) -> list[Spot]:
-        """The spots whose release point (at height `z`) the arm may reach from `odom`, `slack` to spare; no IK
-        is tried for the others."""
+    def _within_reach(
+        self, name: str, candidates: list[Spot], z: float, odom: Pose2D, slack: float, base_move: float = 0.0
+    ) -> list[Spot]:
+        """The spots whose release point (at height `z`) the arm may reach from `odom`, `slack` to spare, after a
+        base move that carries the shoulder up to `base_move` sideways; no IK is tried for the others."""
         if not candidates:
             return candidates
         hands = np.array([[*s.hand[:2], z] for s in candidates])
         base = (hands - [odom.x, odom.y, 0.0]) @ odom.matrix()[:3, :3]  # into the base frame
-        beyond = self.robot.arm_reach.beyond(base, slack)
+        beyond = self.robot.arm_reach.beyond(base, slack, base_move)
         kept = [s for s, out in zip(candidates, beyond, strict=True) if not out]
         if not kept:
             self._why.append(f"{name}: every free spot is out of the arm's reach from here")
         return kept
 
     def find(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
-        """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none."""
+        """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none.
+
+        None at once for an arm of fewer than 6 joints (HSR's 5): it meets a release pose, position and heading,
+        from a fixed base only by chance, so the search is left to `find_with_base`.
+        """
         prm = self.params
+        if len(self.robot.group_joints) < POSE_DOF:
+            self._why.append("the arm alone: its joints cannot meet a hand position and heading from a fixed base")
+            return None
         self._palm = palm_offset(self.robot, q)
         rot = grasp_frame_pose(self.robot, q)[:3, :3]
         for name in names:
@@ -435,7 +445,7 @@ class Place(ActionSkill):
         for name in names:
             z = self.release_height(self.arena.placing_regions[name], held)
             candidates = self._within_reach(
-                name, self._spots(name, held, q, odom), z, odom, OUT_OF_REACH + shoulder_moves
+                name, self._spots(name, held, q, odom), z, odom, OUT_OF_REACH, shoulder_moves
             )
             for spot in _budget(candidates, prm.max_base_spots):
                 release = odom.inverse_transform_point([spot.hand[0], spot.hand[1], z])

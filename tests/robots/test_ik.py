@@ -123,6 +123,20 @@ def test_the_arm_reach_bounds_every_configuration_and_is_tight(name):
     assert reach.distance(points).max() > reach.radius - 0.05, "the bound is close: some configuration nears it"
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_a_base_move_widens_the_arm_reach_sideways_only(name):
+    reach = load_robot(name).arm_reach
+    rng = np.random.default_rng(9)
+    points = np.array([t[:3, 3] for _, t in _random_targets(load_robot(name), 500, seed=5)])
+    turn = rng.uniform(0, 2 * np.pi, len(points))
+    moved = points + 0.3 * rng.uniform(0, 1, (len(points), 1)) * np.c_[np.cos(turn), np.sin(turn), 0 * turn]
+    assert not reach.beyond(moved, horizontal=0.3).any(), "the hand's poses after a base move of up to 0.3 m"
+    below = reach.low + [0.0, 0.0, -reach.radius - 0.01]
+    assert reach.beyond([below], horizontal=5.0).all(), "no base move lowers the shoulder"
+    side = (reach.low + reach.high) / 2 + [reach.radius + 0.31, 0.0, 0.0]
+    assert reach.beyond([side], horizontal=0.3).all() and not reach.beyond([side], horizontal=0.33).any()
+
+
 def test_unreachable_target_fails_cleanly():
     robot = load_robot("hsr")
     target = np.eye(4)
