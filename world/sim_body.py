@@ -46,7 +46,7 @@ REACH = 1.2  # m: no part of a robot is farther than this from its base's axis
 LOOKAHEAD = 0.1  # m: slack measured beyond the margin while the base moves (so that checks can be spaced out)
 HELD_CHECK_EVERY = 12  # physics steps between checks of a held object
 MAX_DRIFT = 0.03  # m: a held object pulled this far from the hand is torn from the grasp
-SLIP_FRICTION = 0.0  # friction of an object while a slip fault makes it slide out of the fingers
+SLIP_FRICTION = 0.0  # friction of the hand while a slip fault makes the object slide out of the fingers
 SLIP_TIME = 1.0  # s before its friction comes back at the latest (at once when it no longer touches the robot)
 
 
@@ -566,7 +566,8 @@ class SimBody:
             hand_links=frozenset({palm} | spawned.descendants(palm)),
         )
         self._slip_at: float | None = None
-        self._slipping: list[tuple[int, float, float]] = []  # (object, its friction, restore time)
+        self._slipping: list[tuple[int, float]] = []  # (object, when the hand gets its friction back at the latest)
+        self._hand_friction: dict[int, float] = {}  # the hand links' own friction while a slip lasts
         self._lost_contact = 0
         self._k = 0
         # How far any link (the hand may be 1 m from the base's axis) can move in one physics step of a base
@@ -830,23 +831,28 @@ class SimBody:
         self._servo.command(self._gripper_joints, [closed[n] for n in self._gripper_joints])
 
     def _slip(self, obj: int) -> None:
-        """Make a slipping object slide out of the fingers (a fault): its friction drops while it still touches
-        the robot, for a second at most. Only the fingers lose their grip: the table it falls on does not."""
-        friction = p.getDynamicsInfo(obj, -1, physicsClientId=self.client)[1]
-        p.changeDynamics(obj, -1, lateralFriction=SLIP_FRICTION, physicsClientId=self.client)
-        self._slipping.append((obj, friction, self.time() + SLIP_TIME))
+        """Make a slipping object slide out of the fingers (a fault): the hand loses its friction while the object
+        still touches the robot, for a second at most. Only the fingers lose their grip: the object keeps its
+        friction with the table it falls on (a frictionless object would skate away from the squeezing fingers)."""
+        robot = self._grasp.robot_id
+        if not self._hand_friction:
+            for link in sorted(self._grasp.hand_links):
+                self._hand_friction[link] = p.getDynamicsInfo(robot, link, physicsClientId=self.client)[1]
+                p.changeDynamics(robot, link, lateralFriction=SLIP_FRICTION, physicsClientId=self.client)
+        self._slipping.append((obj, self.time() + SLIP_TIME))
 
     def _restore_slipped(self) -> None:
-        now = self.time()
-        keep = []
-        for obj, friction, until in self._slipping:
-            if now >= until or not p.getClosestPoints(
-                self._grasp.robot_id, obj, TOUCH_DISTANCE, physicsClientId=self.client
-            ):
-                p.changeDynamics(obj, -1, lateralFriction=friction, physicsClientId=self.client)
-            else:
-                keep.append((obj, friction, until))
-        self._slipping = keep
+        """Give the hand its friction back once no slipping object touches it, or their time is up."""
+        now, robot = self.time(), self._grasp.robot_id
+        self._slipping = [
+            (obj, until)
+            for obj, until in self._slipping
+            if now < until and p.getClosestPoints(robot, obj, TOUCH_DISTANCE, physicsClientId=self.client)
+        ]
+        if not self._slipping:
+            for link, friction in self._hand_friction.items():
+                p.changeDynamics(robot, link, lateralFriction=friction, physicsClientId=self.client)
+            self._hand_friction = {}
 
     def _log(self, event: str, obj: int | None, reason: str) -> None:
         self.grasp_log.append({"time": self.time(), "event": event, "object": obj, "reason": reason})

@@ -569,18 +569,29 @@ def test_slip_fault_drops_the_object(bot):
     obj = _new_box(bot)
     body.faults = FaultInjector(FaultsSpec(grasp_slip={"cutlery": 1.0}), np.random.default_rng(1))
     body.faults.object_class = {obj: "cutlery"}
+    robot, hand = body.spawned.body_id, sorted(body._grasp.hand_links)
+
+    def frictions():
+        return [p.getDynamicsInfo(robot, link, physicsClientId=scene.client)[1] for link in hand]
+
+    before = frictions()
     try:
         _pick_box(bot, obj)
         run(body, body.arm.follow([arm_goal(body, arm_lift_joint=0.65)]), clock)
-        step(body, clock, int(3.5 / DT))  # a slip fires at the close or within 3 s of the carry
-        assert body.held_object() is None
-        assert any(e["event"] == "slipped" for e in body.grasp_log[-3:])
+        slippery = []
+        for _ in range(int(3.5 / DT)):  # a slip fires at the close or within 3 s of the carry
+            step(body, clock, 1)
+            if body._slipping:
+                slippery.append(max(frictions()))
+        assert body.held_object() is None and any(e["event"] == "slipped" for e in body.grasp_log)
+        assert slippery and max(slippery) == 0.0, "the hand loses its grip while the object slides out"
         assert body.faults.counts == {"grasp_slip": 1}
         assert p.getBasePositionAndOrientation(obj, physicsClientId=scene.client)[0][2] < 0.8
-        step(body, clock, int(1.2 / DT))
         assert p.getDynamicsInfo(obj, -1, physicsClientId=scene.client)[1] == pytest.approx(0.5), (
-            "the slip's low friction is restored"
+            "the object keeps its friction with the table"
         )
+        step(body, clock, int(1.2 / DT))
+        assert frictions() == pytest.approx(before), "the hand's friction comes back"
     finally:
         p.removeBody(obj, physicsClientId=scene.client)
 
