@@ -50,7 +50,9 @@ class GraspGeometry(BaseModel):
     )
     rim_inset: float = Field(0.015, ge=0, description="grasp point this far inside the dish/bowl rim, m")
     rim_depth: float = Field(0.02, ge=0, description="pads reach this far below the rim of a bowl, m")
-    tip_clearance: float = Field(0.004, ge=0, description="finger tips stay this far above the table top, m")
+    tip_clearance: float = Field(
+        0.002, ge=0, description="cutlery: finger tips this far above the table top (an upturned spoon lies lower), m"
+    )
     pregrasp_distance: float = Field(0.15, gt=0, description="pre-grasp distance back along the approach, m")
     min_pregrasp_distance: float = Field(
         0.06, gt=0, description="shortest pre-grasp distance tried when the full one is out of reach, m"

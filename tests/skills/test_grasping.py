@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pybullet as p
 import pytest
 
 from robots import load_robot
@@ -15,6 +16,7 @@ from skills.kinematics import finger_tip_depth, grasp_frame_pose
 from skills.reaching import plan_reach
 from skills.tabletop import to_record
 from tests.skills.fakes import make_context, make_info
+from world import tableware
 
 TABLE = 0.72
 BASE = Pose2D(0.25, 0.0, 0.0)
@@ -76,6 +78,35 @@ def test_cutlery_is_taken_from_above_with_roll_along_its_principal_axis(angle):
     assert math.isclose(math.cos(2 * (roll - expected)), 1.0, abs_tol=1e-9)
     assert np.allclose(plan.position[:2], [0.8, 0.1])  # at its centroid (here also the middle of its length)
     assert plan.position[2] == pytest.approx(TABLE + 0.03 + GEO.tip_clearance)
+
+
+@pytest.mark.parametrize("kind", ["spoon", "fork", "knife"])
+def test_the_cutlery_grasp_reaches_below_the_top_of_cutlery_lying_either_way_up(kind):
+    """The finger tips close at `tip_clearance` above the table, across the middle of the length: they must meet
+    the piece there, upright or upturned (a slip can flip it)."""
+    client = p.connect(p.DIRECT)
+    try:
+        p.setGravity(0, 0, -9.81, physicsClientId=client)
+        table = p.createCollisionShape(p.GEOM_BOX, halfExtents=[1, 1, 0.05], physicsClientId=client)
+        p.createMultiBody(0, table, basePosition=[0, 0, -0.05], physicsClientId=client)
+        m = tableware.model(kind)
+        xs = np.asarray(m.footprint)[:, 0]
+        middle = np.array([(xs.min() + xs.max()) / 2, 0.0, 0.0]) - np.asarray(m.com)
+        for roll in (0.0, math.pi):
+            body = tableware.spawn(client, kind, (0.5, 0.5, 0.5), [0.0, 0.0, 0.03])
+            p.resetBasePositionAndOrientation(
+                body, [0.0, 0.0, 0.03], p.getQuaternionFromEuler([roll, 0.0, 0.0]), physicsClientId=client
+            )
+            for _ in range(480):
+                p.stepSimulation(physicsClientId=client)
+            pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=client)
+            x, y, _ = np.asarray(pos) + np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3) @ middle
+            hit = p.rayTest([x, y, 0.1], [x, y, -0.01], physicsClientId=client)[0]
+            assert hit[0] == body
+            assert hit[3][2] > GEO.tip_clearance + 0.0015, f"{kind} (roll {roll:.1f}): the tips close above it"
+            p.removeBody(body, physicsClientId=client)
+    finally:
+        p.disconnect(client)
 
 
 def test_cutlery_is_taken_at_the_middle_of_its_length_not_at_the_centroid_the_head_pulls_aside():
