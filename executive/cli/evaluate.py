@@ -122,7 +122,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--redo-errors", action="store_true", help="run again the trials that crashed last time")
     p.add_argument("--force", action="store_true", help="reuse an --out that holds another evaluation's trials")
     p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")
-    p.add_argument("--no-report", action="store_true", help="no report.html/timeline.png per trial (faster)")
+    p.add_argument(
+        "--reports",
+        choices=("all", "failed", "none"),
+        default="all",
+        help="which trials get report.html, timeline.png and tree.txt: all (default), those that fell short (not "
+        "a success, an object left, a major collision), or none (faster)",
+    )
+    p.add_argument("--no-report", action="store_true", help="the same as --reports none")
     p.add_argument(
         "--min-placed",
         type=float,
@@ -310,8 +317,9 @@ def run(args: argparse.Namespace, trial_fn: Any = None) -> int:
         if code is not None:
             return code
     options: dict[str, Any] = {} if args.time_limit is None else {"time_limit": args.time_limit}
-    if args.no_report:
-        options["report"] = False
+    reports = "none" if args.no_report else args.reports
+    if reports != "all":
+        options["report"] = False if reports == "none" else "failed"
     out = Path(args.out)
     specs = trial_matrix(args.tree, robots, seeds, out, args.scenario, args.faults, options)
     try:

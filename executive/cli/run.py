@@ -269,7 +269,7 @@ def run_trial(
     progress: bool = False,
     world_factory: Callable[..., Any] | None = None,
     load_project_skills: bool = True,
-    report: bool = True,
+    report: bool | str = True,
 ) -> dict:
     """Run one trial of `tree_path` and write its files into `out_dir`; returns the result dict (result.json).
 
@@ -278,7 +278,8 @@ def run_trial(
     Bad input raises: `TreeError` (the tree file, with every diagnostic) or `TrialInputError` (robot,
     scenario, faults). `world_factory` replaces `world.build_world` (same keyword arguments: scenario, robot,
     seed, faults, gui), e.g. with a fake world in tests; `load_project_skills=False` skips importing the
-    `skills` package (the tree's `imports:` and the plugins still load).
+    `skills` package (the tree's `imports:` and the plugins still load). `report`: write tree.txt, timeline.png
+    and report.html (True), not (False), or only for a trial that fell short ("failed", see `fell_short`).
     """
     if robot not in ROBOTS and world_factory is None:
         raise TrialInputError(f"unknown robot {robot!r}: choose one of {', '.join(ROBOTS)}")
@@ -286,6 +287,8 @@ def run_trial(
         time_limit = DEFAULT_TIME_LIMIT
     if not time_limit > 0:
         raise TrialInputError(f"time limit {time_limit}: give a positive number of seconds")
+    if report not in (True, False, "failed"):
+        raise TrialInputError(f"report={report!r}: give True, False or 'failed'")
     if control_rate is not None and not control_rate > 0:
         raise TrialInputError(f"control rate {control_rate}: give a positive number of ticks per second")
     for label, path in (("scenario", scenario), ("faults", faults)):
@@ -459,10 +462,23 @@ def run_trial(
             "node": outcome.error_node,
             "traceback": outcome.error,
         }
+    with_report = report is True or (report == "failed" and fell_short(result))
+    if not with_report:
+        for key in ("tree", "timeline", "report"):
+            files.pop(key)
     write_json_atomic(out / files["result"], result)
-    if report:
+    if with_report:
         _write_extras(result, built, outcome, out, files, artifacts)
     return result
+
+
+def fell_short(result: dict) -> bool:
+    """Whether a trial is one to look into: it did not succeed, left an object unplaced, or hit something hard."""
+    return (
+        result.get("status") != "success"
+        or any(not row.get("placed_in") for row in result.get("objects", []))
+        or any(c.get("severity") == "major" for c in result.get("collisions", []))
+    )
 
 
 def _write_extras(result: dict, built: Any, outcome: Outcome, out: Path, files: dict, artifacts: Any) -> None:

@@ -92,6 +92,21 @@ def test_resuming_into_another_evaluation_is_refused(tree, tmp_path, capsys):
     assert _run(tree, tmp_path, "--time-limit", "30") == 2  # another time limit is another evaluation
     assert "different options" in capsys.readouterr().err
     assert _run(tree, tmp_path, "--no-report") == 0  # but skipping the HTML reports is not
+    assert _run(tree, tmp_path, "--reports", "failed") == 0  # nor reporting on the failed trials only
+
+
+@pytest.mark.parametrize("flags, option", [([], None), (["--reports", "failed"], "failed"),
+                                           (["--reports", "none"], False), (["--no-report"], False)])  # fmt: skip
+def test_the_reports_choice_reaches_each_trial(tree, tmp_path, flags, option):
+    seen = []
+
+    def recording(spec):
+        seen.append(dict(spec.options).get("report"))
+        return fake_trial(spec)
+
+    args = [str(tree), "--robots", "hsr", "--seeds", "0:2", "--workers", "0", "--out", str(tmp_path / "ev")]
+    assert main_for_tests([*args, "--no-plots", *flags], recording) == 0
+    assert seen == [option, option]
 
 
 def test_the_same_files_under_another_path_resume(tree, tmp_path):

@@ -221,3 +221,34 @@ def test_missing_subcommand_modules_are_visible_not_skipped(capsys, monkeypatch)
     )
     assert main(["frobnicate"]) == 2
     assert "unavailable" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("short", [True, False])
+def test_reports_only_for_the_trials_that_fell_short(tree, tmp_path, monkeypatch, short):
+    import executive.cli.run as run_mod
+
+    monkeypatch.setattr(run_mod, "fell_short", lambda result: short)
+    out = tmp_path / "run"
+    result = trial(tree, out, report="failed")
+    for key, name in (("report", "report.html"), ("timeline", "timeline.png"), ("tree", "tree.txt")):
+        assert (out / name).is_file() is short and (key in result["files"]) is short, name
+    assert json.loads((out / "result.json").read_text())["files"] == result["files"]
+    assert (out / "trace.jsonl").is_file() and (out / "artifacts" / "index.jsonl").is_file()  # always kept
+
+
+def test_a_trial_falls_short_when_it_fails_leaves_an_object_or_hits_hard():
+    from executive.cli.run import fell_short
+
+    good = {"status": "success", "objects": [{"placed_in": "basket"}], "collisions": [{"severity": "minor"}]}
+    assert not fell_short(good)
+    assert fell_short({**good, "status": "timeout"})
+    assert fell_short({**good, "objects": [{"placed_in": "basket"}, {"placed_in": None}]})
+    assert fell_short({**good, "collisions": [{"severity": "major"}]})
+
+
+def test_an_unknown_report_choice_is_refused_before_the_trial(tree, tmp_path):
+    from executive.cli.run import TrialInputError
+
+    with pytest.raises(TrialInputError, match="report='some'"):
+        trial(tree, tmp_path / "run", report="some")
+    assert not (tmp_path / "run").exists()
