@@ -132,13 +132,11 @@ def safe_transit(
     odom: Pose2D,
     arena,
     margin: float = 0.04,
-    strict: bool = False,
     objects=(),
 ) -> list[dict] | None:
     """Arm waypoints from `q_from` to `q_to` that keep the arm off the table (and out of `objects`, see
     `path_clear`): the torso-first/arm-first transit, or one through the profile's `pregrasp_high` pose, or one
-    through the torso raised to its top (the first that is clear; when none is, the plain transit, or None with
-    `strict`)."""
+    through the torso raised to its top (the first that is clear); None when none is."""
     q_from = dict(q_from)
     options = [transit(robot, q_from, q_to)]
     poses = robot.profile.named_poses
@@ -158,7 +156,7 @@ def safe_transit(
     for path in options:
         if path_clear(robot, q_from, path, odom, arena, margin, objects=objects):
             return path
-    return None if strict else options[0]
+    return None
 
 
 @functools.lru_cache(maxsize=16)

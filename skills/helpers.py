@@ -27,7 +27,8 @@ class MoveArm(ActionSkill):
     FAILURE when the profile has no such pose, the motion fails, or `timeout` passes. With `head`, the head
     also turns to the pose's head joints. With `lift_first`, the hand first goes straight up by that much (when
     the IK allows it), so that it leaves a table or a rack before the joint motion to the pose. The motion keeps
-    the arm off the table (`skills.clearance`); with `back_off`, the base backs away first when it cannot.
+    the arm off the table (`skills.clearance`); with `back_off`, the base backs away first when it cannot, and
+    FAILURE when there is still no such way (the arm never moves through the table).
     """
 
     class Params(ActionParams):
@@ -61,15 +62,15 @@ class MoveArm(ActionSkill):
                 yield self.body.arm.follow([arm_waypoint(robot, w) for w in up[1:]], speed_scale=prm.speed_scale)
                 q = current_joints(robot, self.body)
         if joint_distance(robot, q, {**q, **goal}) > prm.tolerance:
-            path = safe_transit(robot, q, {**q, **goal}, self.body.odometry(), self.arena, strict=True)
+            path = safe_transit(robot, q, {**q, **goal}, self.body.odometry(), self.arena)
             if path is None and prm.back_off > 0:
                 # no way to the pose clear of the table from here: make room first
                 self.feedback_message = f"backing off {prm.back_off:.2f} m to make room for the arm"
                 yield self.body.base.move_relative(-prm.back_off, 0.0, 0.0)
                 q = current_joints(robot, self.body)
-                path = safe_transit(robot, q, {**q, **goal}, self.body.odometry(), self.arena, strict=True)
-            if path is None:
                 path = safe_transit(robot, q, {**q, **goal}, self.body.odometry(), self.arena)
+            if path is None:
+                raise Abort(f"no way to {prm.pose} that keeps the arm off the table from here")
             yield self.body.arm.follow(path, speed_scale=prm.speed_scale)
         if prm.head:
             head = robot.profile.head

@@ -80,14 +80,13 @@ def grasp_record(plan, odom, target: dict, table_height: float, opening_before: 
     }
 
 
-def transit_over_objects(robot, q_from: dict, q_to: dict, odom, arena, objects, rise: float) -> list[dict]:
+def transit_over_objects(robot, q_from: dict, q_to: dict, odom, arena, objects, rise: float) -> list[dict] | None:
     """Arm waypoints from `q_from` to `q_to` clear of the table and of the `objects` boxes: a `safe_transit`, or
     one that goes `rise` metres straight up first, over to as high above `q_to`'s hand pose and straight down to
-    it (the hand turns only up there). When neither is clear of the objects, the table-only transit."""
-    if not objects:
-        return safe_transit(robot, q_from, q_to, odom, arena)
-    path = safe_transit(robot, q_from, q_to, odom, arena, strict=True, objects=objects)
-    if path is not None:
+    it (the hand turns only up there). When neither is clear of the objects, a transit clear of the table only;
+    None when there is none."""
+    path = safe_transit(robot, q_from, q_to, odom, arena, objects=objects)
+    if path is not None or not objects:
         return path
     up_from, up_to = straight_up(robot, q_from, rise), straight_up(robot, q_to, rise)
     if len(up_from) > 1 and len(up_to) > 1:
@@ -107,8 +106,8 @@ class Reach(ActionSkill):
     pre-grasp keeps the arm out of the target's and the other objects' boxes (`skills.clearance.object_boxes`)
     where it can, and so does the open hand on its way down past a standing object (a grasp that brushes one is
     the last resort). RUNNING while the gripper opens and the arm moves; SUCCESS with the hand at the grasp pose;
-    FAILURE when no IK plan exists from where the robot stands, a motion fails (e.g. blocked), or `timeout`
-    passes. Halting cancels the arm motion.
+    FAILURE when no IK plan exists from where the robot stands, no way to the pre-grasp keeps the arm off the
+    table, a motion fails (e.g. blocked), or `timeout` passes. Halting cancels the arm motion.
     """
 
     class Params(ActionParams):
@@ -173,13 +172,13 @@ class Reach(ActionSkill):
                 errors.append(str(exc))
         if plan is None:
             raise Abort(errors[-1])
+        way = transit_over_objects(self.robot, q, plan.above, odom, self.arena, keep_out, prm.rise)
+        if way is None:
+            raise Abort(f"no way above the {target['class']} that keeps the arm off the table from here")
         self.feedback_message = "opening the gripper"
         yield self.body.gripper.open(prm.opening)
         self.feedback_message = "moving above the pre-grasp"
-        yield self.body.arm.follow(
-            transit_over_objects(self.robot, q, plan.above, odom, self.arena, keep_out, prm.rise)
-            + [arm_waypoint(self.robot, w) for w in plan.descent[1:]]
-        )
+        yield self.body.arm.follow(way + [arm_waypoint(self.robot, w) for w in plan.descent[1:]])
         self.feedback_message = "approaching slowly"
         yield self.body.arm.follow(
             [arm_waypoint(self.robot, w) for w in plan.line[1:]] or [arm_waypoint(self.robot, plan.final)],
@@ -328,7 +327,7 @@ class Carry(ActionSkill):
             reachable = reachable or bool(found)
             # the most compact first; farther out, the arm only reaches farther
             for reach, q_goal in sorted(found, key=lambda f: f[0]):
-                path = safe_transit(robot, q, q_goal, odom, self.arena, strict=True)
+                path = safe_transit(robot, q, q_goal, odom, self.arena)
                 if path is not None:
                     yield self.body.arm.follow(path, speed_scale=prm.speed_scale)
                     self.feedback_message = f"carrying {fwd:.2f} m in front of the base (arm within {reach:.2f} m)"

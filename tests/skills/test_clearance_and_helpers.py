@@ -45,10 +45,10 @@ def test_safe_transit_finds_a_way_clear_of_the_table_or_says_there_is_none():
     home, ready = robot.named_pose("home"), robot.named_pose("pregrasp_high")
     near = Pose2D(0.6 - 0.35, 0.0, 0.0)  # the table place: TIAGo's elbow swings out over the edge
     assert not path_clear(robot, home, transit(robot, home, ready), near, arena)
-    path = safe_transit(robot, home, ready, near, arena, strict=True)
+    path = safe_transit(robot, home, ready, near, arena)
     assert path is None or path_clear(robot, home, path, near, arena)
     far = Pose2D(0.6 - 0.65, 0.0, 0.0)  # 30 cm further back there is room
-    path = safe_transit(robot, home, ready, far, arena, strict=True)
+    path = safe_transit(robot, home, ready, far, arena)
     assert path is not None and path_clear(robot, home, path, far, arena)
     assert all(abs(path[-1][j] - v) < 1e-4 for j, v in arm_waypoint(robot, ready).items())
 
@@ -183,6 +183,15 @@ def test_move_arm_backs_off_when_the_arm_cannot_clear_the_table_from_here():
     m2.setup(context=ctx2)
     assert tick_until_done(m2, ctx2) == Status.SUCCESS
     assert [x.kind for x in ctx2.body.motions] == ["arm"]
+
+
+def test_move_arm_fails_rather_than_sweep_through_the_table():
+    robot = load_robot("tiago")
+    ctx = make_context(robot, pose=Pose2D(0.6 - robot.profile.base.footprint_radius - 0.02, 0.0, 0.0))
+    m = MoveArm("ready", params=MoveArm.Params(pose="pregrasp_high"))  # no backing off allowed
+    m.setup(context=ctx)
+    assert tick_until_done(m, ctx) == Status.FAILURE
+    assert "keeps the arm off the table" in m.feedback_message and ctx.body.motions == []
 
 
 def test_navigate_to_takes_the_place_from_the_blackboard_when_given():

@@ -55,9 +55,11 @@ def test_approach_fails_for_an_object_out_of_reach_from_the_robots_side():
 
 
 def _at_reach_pose(robot_name, cls="cutlery"):
-    """A context with the robot where approach_base puts it for an object, and the object's record."""
+    """A context with the robot where approach_base puts it for an object, the arm ready above the table as the
+    pick subtree leaves it, and the object's record."""
     robot = load_robot(robot_name)
     ctx = make_context(robot)
+    ctx.body.joints.update(robot.named_pose("pregrasp_high"))
     sizes = {"cutlery": (0.18, 0.02, 0.008), "glass": (0.074, 0.074, 0.115)}
     rec = _rec(cls, (0.8, 0.05, TABLE + sizes[cls][2] / 2), sizes[cls], axis=(0.0, 1.0))
     bb_set("/task/target", rec)
