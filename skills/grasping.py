@@ -72,6 +72,13 @@ class GraspGeometry(BaseModel):
         description="cutlery: share of the way from the centroid (pulled towards the wide head) to the middle "
         "of its length where the fingers close (0: the centroid; 1: the middle, on the narrow handle)",
     )
+    cutlery_propped_height: float = Field(
+        0.025,
+        gt=0,
+        description="cutlery seen taller than this leans on something (a plate's rim): the finger tips close "
+        "`cutlery_propped_tip_below` under its centroid instead of at the table, m",
+    )
+    cutlery_propped_tip_below: float = Field(0.005, ge=0, description="see `cutlery_propped_height`, m")
     dish_tip_clearance: float = Field(
         0.008, ge=0, description="dish: finger tips this far above the table, clear of the plate's base (m)"
     )
@@ -213,7 +220,10 @@ def plan_grasp(
         closing = _unit(np.cross(UP, axis3))  # across the principal axis
         middle = np.asarray(record.get("center", centroid), dtype=float)
         along = float(np.dot(middle[:2] - centroid[:2], axis3[:2])) * g.cutlery_toward_middle
-        pos = np.array([centroid[0] + along * axis3[0], centroid[1] + along * axis3[1], top_down_z])
+        z = top_down_z
+        if height > g.cutlery_propped_height:  # it leans on something: close around its middle, not at the table
+            z = max(z, centroid[2] + tip_depth - g.cutlery_propped_tip_below)
+        pos = np.array([centroid[0] + along * axis3[0], centroid[1] + along * axis3[1], z])
         return GraspPlan(
             cls,
             pos,

@@ -80,6 +80,16 @@ def test_cutlery_is_taken_from_above_with_roll_along_its_principal_axis(angle):
     assert plan.position[2] == pytest.approx(TABLE + 0.03 + GEO.tip_clearance)
 
 
+def test_cutlery_propped_on_something_is_closed_on_around_its_middle_not_at_the_table():
+    flat = _record("cutlery", "green", (0.8, 0.1, TABLE + 0.006), size=(0.17, 0.03, 0.012))
+    propped = _record("cutlery", "green", (0.8, 0.1, TABLE + 0.018), size=(0.13, 0.1, 0.034))  # against a plate
+    assert flat["height"] <= GEO.cutlery_propped_height < propped["height"]
+    low = plan_grasp(flat, BASE, TABLE, GEO, tip_depth=0.03).position[2]
+    high = plan_grasp(propped, BASE, TABLE, GEO, tip_depth=0.03).position[2]
+    assert low == pytest.approx(TABLE + 0.03 + GEO.tip_clearance)
+    assert high == pytest.approx(TABLE + 0.018 + 0.03 - GEO.cutlery_propped_tip_below)  # tips just under its centroid
+
+
 @pytest.mark.parametrize("kind", ["spoon", "fork", "knife"])
 def test_the_cutlery_grasp_reaches_below_the_top_of_cutlery_lying_either_way_up(kind):
     """The finger tips close at `tip_clearance` above the table, across the middle of the length: they must meet
