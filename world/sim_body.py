@@ -47,7 +47,7 @@ LOOKAHEAD = 0.1  # m: slack measured beyond the margin while the base moves (so 
 HELD_CHECK_EVERY = 12  # physics steps between checks of a held object
 MAX_DRIFT = 0.03  # m: a held object pulled this far from the hand is torn from the grasp
 SLIP_FRICTION = 0.0  # friction of the hand while a slip fault makes the object slide out of the fingers
-SLIP_TIME = 1.0  # s before its friction comes back at the latest (at once when it no longer touches the robot)
+SLIP_TIME = 1.0  # s before the hand's friction comes back at the latest (at once when the object no longer touches it)
 
 
 def _trapezoid(t: float, duration: float) -> tuple[float, float]:
