@@ -120,6 +120,15 @@ def build_result(
     return result
 
 
+def fell_short(result: dict) -> bool:
+    """Whether a trial is one to look into: it did not succeed, left an object unplaced, or hit something hard."""
+    return (
+        result.get("status") != "success"
+        or any(not row.get("placed_in") for row in result.get("objects", []))
+        or any(c.get("severity") == "major" for c in result.get("collisions", []))
+    )
+
+
 def _json_default(value: Any) -> Any:
     for attr in ("tolist", "to_dict", "model_dump"):
         f = getattr(value, attr, None)

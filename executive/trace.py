@@ -18,6 +18,7 @@ blackboard at any time or tick, and `timeline_png` draws node statuses over sim 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -434,6 +435,7 @@ def _tick_step(span: float, most: int = 10) -> float:
     return next(m * base for m in (1.0, 2.0, 5.0, 10.0) if m * base >= raw)
 
 
+@functools.cache
 def _font(size: int):
     from PIL import ImageFont
 
@@ -461,8 +463,9 @@ def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, titl
     labels = [(12 * depth[i], nodes[i]["name"][:40]) for i in rows]
     left = 16 + max((x + label_font.getlength(text) for x, text in labels), default=80.0)
     left = int(min(left, _WIDTH / 2))
-    top, bottom, right = 34, 44, _WIDTH - 12
-    height = top + _ROW * max(len(rows), 1) + bottom
+    top, right = 34, _WIDTH - 12
+    plot_bottom = top + _ROW * max(len(rows), 1)
+    height = plot_bottom + 44  # the axis and its label below the plot
     image = Image.new("RGB", (_WIDTH, height), "white")
     draw = ImageDraw.Draw(image)
 
@@ -476,7 +479,6 @@ def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, titl
 
     step = _tick_step(end_t - start_t)
     tick = math.ceil(start_t / step) * step
-    plot_bottom = top + _ROW * max(len(rows), 1)
     while tick <= end_t + 1e-9:
         x = x_of(tick)
         draw.line([(x, top), (x, plot_bottom)], fill=(232, 232, 232))

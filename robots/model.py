@@ -29,6 +29,14 @@ def known_robots() -> list[str]:
     return sorted(p.parent.name for p in ROBOTS_DIR.glob("*/profile.yaml"))
 
 
+def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """For each point (N x d): its distance from the segment a-b (d-dimensional)."""
+    axis = b - a
+    length2 = float(axis @ axis)
+    t = np.zeros(len(points)) if length2 < 1e-12 else np.clip((points - a) @ axis / length2, 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * axis), axis=1)
+
+
 @dataclasses.dataclass(frozen=True)
 class ArmReach:
     """The first arm joint moves on the segment `low`-`high` with the torso; the grasp frame stays within `radius`
@@ -41,11 +49,7 @@ class ArmReach:
 
     def distance(self, points) -> np.ndarray:
         """For each point (N x 3, base frame): its distance from the nearest shoulder position."""
-        points = np.atleast_2d(np.asarray(points, dtype=float))
-        axis = self.high - self.low
-        length2 = float(axis @ axis)
-        t = np.zeros(len(points)) if length2 < 1e-12 else np.clip((points - self.low) @ axis / length2, 0.0, 1.0)
-        return np.linalg.norm(points - (self.low + t[:, None] * axis), axis=1)
+        return _segment_distance(np.atleast_2d(np.asarray(points, dtype=float)), self.low, self.high)
 
     def beyond(self, points, slack: float = 0.0, horizontal: float = 0.0) -> np.ndarray:
         """For each point (N x 3, base frame): whether it lies more than `slack` outside the bound even when the
@@ -60,8 +64,7 @@ class ArmReach:
         # the segment's plan view less the move, each at its own nearest point
         z0, z1 = sorted((float(self.low[2]), float(self.high[2])))
         dz = np.maximum(0.0, np.maximum(z0 - points[:, 2], points[:, 2] - z1))
-        plan = ArmReach(np.r_[self.low[:2], 0.0], np.r_[self.high[:2], 0.0], self.radius, True)
-        dxy = np.maximum(0.0, plan.distance(np.c_[points[:, :2], np.zeros(len(points))]) - horizontal)
+        dxy = np.maximum(0.0, _segment_distance(points[:, :2], self.low[:2], self.high[:2]) - horizontal)
         return np.hypot(dxy, dz) > self.radius + slack
 
 

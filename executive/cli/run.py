@@ -45,7 +45,7 @@ from executive.clock import SimClock
 from executive.errors import RunError, TreeError
 from executive.loader import build_tree, load_tree
 from executive.report import write_report
-from executive.results import build_result, write_json_atomic, write_text_atomic
+from executive.results import build_result, fell_short, write_json_atomic, write_text_atomic
 from executive.runner import DEFAULT_CONTROL_RATE, DEFAULT_TIME_LIMIT, EXIT_CODES, Outcome, Runner
 from executive.skill import SkillContext
 from executive.trace import Tracer, read_trace, timeline_png
@@ -279,7 +279,7 @@ def run_trial(
     scenario, faults). `world_factory` replaces `world.build_world` (same keyword arguments: scenario, robot,
     seed, faults, gui), e.g. with a fake world in tests; `load_project_skills=False` skips importing the
     `skills` package (the tree's `imports:` and the plugins still load). `report`: write tree.txt, timeline.png
-    and report.html (True), not (False), or only for a trial that fell short ("failed", see `fell_short`).
+    and report.html (True), not (False), or only for a trial that fell short ("failed", `results.fell_short`).
     """
     if robot not in ROBOTS and world_factory is None:
         raise TrialInputError(f"unknown robot {robot!r}: choose one of {', '.join(ROBOTS)}")
@@ -470,15 +470,6 @@ def run_trial(
     if with_report:
         _write_extras(result, built, outcome, out, files, artifacts)
     return result
-
-
-def fell_short(result: dict) -> bool:
-    """Whether a trial is one to look into: it did not succeed, left an object unplaced, or hit something hard."""
-    return (
-        result.get("status") != "success"
-        or any(not row.get("placed_in") for row in result.get("objects", []))
-        or any(c.get("severity") == "major" for c in result.get("collisions", []))
-    )
 
 
 def _write_extras(result: dict, built: Any, outcome: Outcome, out: Path, files: dict, artifacts: Any) -> None:

@@ -237,7 +237,7 @@ def test_reports_only_for_the_trials_that_fell_short(tree, tmp_path, monkeypatch
 
 
 def test_a_trial_falls_short_when_it_fails_leaves_an_object_or_hits_hard():
-    from executive.cli.run import fell_short
+    from executive.results import fell_short
 
     good = {"status": "success", "objects": [{"placed_in": "basket"}], "collisions": [{"severity": "minor"}]}
     assert not fell_short(good)
