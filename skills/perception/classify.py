@@ -8,7 +8,10 @@
 5. The area range of the chosen class: outside it, the confidence is halved. Except that an object the split
    calls a dish or bowl that is outside its area range, but nearer (in log area) the cutlery range than the dish
    and bowl ranges, flat and elongated, is cutlery (seen nearer than in training, cutlery keeps all its depth
-   points and crosses the split).
+   points and crosses the split); and the other way round, an object the split calls small and step 3 a glass,
+   that is outside the glass range, nearer the dish range than the glass and cutlery ranges, and as flat as a
+   dish, is a dish (a dish that lost most of its depth points, as on a specular or wet top, crosses the split).
+   In both cases the split disagreed, so the confidence is at most half.
 
 Every threshold is learnt from labelled features: the midpoint of the gap between the two groups when they
 separate (geometric midpoint for areas), else the cut with the fewest balanced errors. The confidence of a
@@ -168,6 +171,17 @@ def classify(f: ObjectFeatures, th: Thresholds) -> tuple[str, float]:
         else:
             label = "glass"
             c_sub = max(c if not low else 0.0 for c, low in ((c_h, low_h), (c_r, low_r)))
+            if (
+                not th.in_area("glass", f.metric_area)
+                and th.area_gap("dish", f.metric_area)
+                < min(th.area_gap(c, f.metric_area) for c in ("glass", "cutlery"))
+                and th.dish_height.is_low(f.height)
+            ):
+                # dish-sized and flat: a dish that lost most of its depth (a specular or wet top), not a glass; the
+                # split disagreed, so half the confidence
+                label = "dish"
+                c_split = 1.0
+                c_sub = 0.5 * th.dish_height.confidence(f.height)
     else:
         label = "dish" if th.dish_height.is_low(f.height) else "bowl"
         c_sub = th.dish_height.confidence(f.height)

@@ -42,6 +42,8 @@ class FakeMove(Skill):
         EVENTS.append((self.name, "terminate", new_status.name))
         if new_status == Status.INVALID:
             self.body.cancelled.append(self.name)
+        elif new_status == Status.SUCCESS:
+            self.body.finished.append(self.name)
 
 
 @skill("t_write")
@@ -147,8 +149,11 @@ class FakeDetect(Skill):
 
 
 class FakeBody:
+    """Records the motions of `t_move`: started, finished (ran their whole duration) and cancelled (halted)."""
+
     def __init__(self) -> None:
         self.started: list[str] = []
+        self.finished: list[str] = []
         self.cancelled: list[str] = []
 
     def odometry(self) -> Pose2D:
@@ -171,13 +176,25 @@ class FakeReferee:
             }
         ]
 
+    GRASP_POINTS = 10
+    LEAVE_POINTS = 5
+
     def report(self, left_arena: bool) -> dict:
+        """The score from what the world saw: the dish counts as grasped once a `t_move` motion ran to its end
+        (GRASP_POINTS, once), leaving the arena adds LEAVE_POINTS; a halted motion grasps nothing."""
         self.left_arena = left_arena
+        body = self.world.body
+        grasped = bool(body.finished)
+        items = []
+        if grasped:
+            items.append({"item": "grasp", "points": self.GRASP_POINTS, "object": "dish_1"})
+        if left_arena:
+            items.append({"item": "leave the arena", "points": self.LEAVE_POINTS, "object": None})
         return {
             "score": {
-                "total": 10,
+                "total": sum(i["points"] for i in items),
                 "max": 100,
-                "items": [{"item": "grasp", "points": 10, "object": "dish_1"}],
+                "items": items,
             },
             "objects": [
                 {
@@ -185,11 +202,11 @@ class FakeReferee:
                     "class": "dish",
                     "kind": "tableware",
                     "colour": "red",
-                    "state": "table",
-                    "grasped": True,
-                    "attempts": 1,
+                    "state": "gripper" if grasped else "table",
+                    "grasped": grasped,
+                    "attempts": len(body.started),
                     "placed_in": None,
-                    "outcome": "grasped",
+                    "outcome": "grasped" if grasped else "on_table",
                 }
             ],
             "collisions": [],

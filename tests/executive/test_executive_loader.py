@@ -170,7 +170,7 @@ def test_include_with_remap_and_local_keys(write):
     assert first.children[0].keys["out"] == "/inner/local"
     assert second.children[0].keys["out"] == "/Again/local"
     assert first.children[2].keys["inp"] == "/task/v"
-    assert spec.files == ["main.yaml", "sub/inner.yaml"] or spec.files[1].endswith("sub/inner.yaml")
+    assert spec.files == [str(main), str(main.parent / "sub" / "inner.yaml")]  # each file once, in load order
     assert_round_trip(spec)
 
 

@@ -185,15 +185,14 @@ def test_setup_hands_the_context_to_every_behaviour():
 def test_setup_errors_name_the_behaviour():
     from executive.errors import RunError
 
-    class Broken:
-        pass
-
     runner, _ = make("root: {t_move: {}}\n")
     runner.nodes[0].setup = lambda **kw: (_ for _ in ()).throw(OSError("camera missing"))
     with pytest.raises(RunError) as info:
         runner.setup()
-    assert "t_move" in str(info.value) and "camera missing" in str(info.value)
-    assert Broken  # keep the local class referenced
+    err = info.value
+    assert err.node == "t_move" and "camera missing" in str(err) and "OSError" in str(err)
+    assert isinstance(err.__cause__, OSError)  # the skill's own error is kept as the cause
+    assert err.mark is not None and err.mark.line == 1  # and where the node is in the tree file
 
 
 def test_runner_rejects_bad_rates():

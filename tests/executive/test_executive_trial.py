@@ -6,10 +6,10 @@ import json
 import textwrap
 
 import pytest
-from exec_fakes import FakeWorld
+from exec_fakes import FakeReferee, FakeWorld
 
 from executive.cli import main
-from executive.cli.run import exit_code_for, run_trial
+from executive.cli.run import VIDEO_FPS, exit_code_for, run_trial
 from executive.results import write_json_atomic
 from executive.trace import read_trace, state_at
 
@@ -63,7 +63,11 @@ def test_a_successful_trial_writes_every_file(tree, tmp_path):
     ):
         assert field in on_disk, field
     assert on_disk["seed"] == 7 and on_disk["robot"] == "hsr" and on_disk["sim_time_s"] == pytest.approx(1.7)
-    assert on_disk["score"]["total"] == 10 and on_disk["objects"][0]["detected_as"] == "bowl"
+    # the drive ran its whole 1.5 s inside its 2 s timeout, so the fake referee saw the dish grasped
+    assert on_disk["score"]["total"] == FakeReferee.GRASP_POINTS
+    assert [i["item"] for i in on_disk["score"]["items"]] == ["grasp"]
+    assert on_disk["objects"][0]["grasped"] is True and on_disk["objects"][0]["outcome"] == "grasped"
+    assert on_disk["objects"][0]["detected_as"] == "bowl"
     assert on_disk["perception"] == [{"t": 0.0, "object": "dish_1", "actual": "dish", "predicted": "bowl"}]
     assert "py-trees" in on_disk["versions"] and "python" in on_disk["versions"]
     assert FakeWorld.instances[-1].referee.left_arena is False and FakeWorld.instances[-1].closed
@@ -74,6 +78,25 @@ def test_a_successful_trial_writes_every_file(tree, tmp_path):
     html = (out / "report.html").read_text()
     assert "src='timeline.png'" in html and "src='artifacts/0000_camera.jpg'" in html and "a red square" in html
     assert "dish_1" in html and "http" not in html.replace("https://errors", "")
+
+
+def test_the_score_is_what_the_world_saw(write, tmp_path):
+    # a motion cut short by its timeout grasps nothing: no points, the dish still on the table
+    cut = write("cut.yaml", "imports: [exec_fakes]\nroot: {timeout: {seconds: 1, child: {t_move: {duration: 3}}}}\n")
+    r = trial(cut, tmp_path / "cut")
+    assert r["status"] == "failure" and r["score"]["total"] == 0 and r["score"]["items"] == []
+    assert r["objects"][0]["grasped"] is False and r["objects"][0]["outcome"] == "on_table"
+    assert FakeWorld.instances[-1].body.cancelled and not FakeWorld.instances[-1].body.finished
+    # a motion that finishes and a tree that says it left the arena: both items, and nothing else
+    done = write(
+        "done.yaml",
+        "imports: [exec_fakes]\nroot: {sequence: {children: [{t_move: {duration: 0.5}}, "
+        "{t_write: {out: /task/left_arena, value: 1}}]}}\n",
+    )
+    r = trial(done, tmp_path / "done")
+    assert r["status"] == "success" and FakeWorld.instances[-1].referee.left_arena is True
+    assert r["score"]["total"] == FakeReferee.GRASP_POINTS + FakeReferee.LEAVE_POINTS
+    assert sorted(i["item"] for i in r["score"]["items"]) == ["grasp", "leave the arena"]
 
 
 def test_the_trace_is_written_while_the_tree_runs_and_replays(tree, tmp_path, monkeypatch):
@@ -121,10 +144,34 @@ def test_replay_cli(tree, tmp_path, capsys):
     assert "junk.jsonl:1" in capsys.readouterr().err
 
 
+def video_frames(path) -> list:
+    """Every frame of the trial's video (RGB arrays), MP4 through OpenCV or the GIF fallback."""
+    import cv2
+    import numpy as np
+
+    if path.suffix == ".gif":
+        import imageio.v3 as iio
+
+        return [np.asarray(f)[..., :3] for f in iio.imread(path, index=None)]
+    cap = cv2.VideoCapture(str(path))
+    frames = []
+    ok, f = cap.read()
+    while ok:
+        frames.append(f[..., ::-1])
+        ok, f = cap.read()
+    cap.release()
+    return frames
+
+
 def test_timeout_and_interrupt_still_write_a_result(write, tmp_path):
     slow = write("slow.yaml", "imports: [exec_fakes]\nroot: {t_move: {name: forever, duration: 99}}\n")
     r = trial(slow, tmp_path / "a", time_limit=3.0, video=True)
-    assert (tmp_path / "a" / r["files"]["video"]).stat().st_size > 0
+    frames = video_frames(tmp_path / "a" / r["files"]["video"])
+    # 3 s of sim time at VIDEO_FPS, from the first tick at t = 0 to the last at the limit, each the fake world's
+    # 480 x 360 observer view (a uniform grey 90)
+    assert len(frames) == round(3.0 * VIDEO_FPS) + 1
+    assert all(f.shape == (360, 480, 3) for f in frames)
+    assert all(abs(float(f.mean()) - 90.0) < 3.0 for f in frames)
     assert r["status"] == "timeout" and exit_code_for(r) == 1 and r["sim_time_s"] == pytest.approx(3.0)
     assert json.loads((tmp_path / "a" / "result.json").read_text())["status"] == "timeout"
     assert "halted: time limit" in (tmp_path / "a" / "trace.jsonl").read_text()

@@ -111,10 +111,19 @@ def test_transparency_rule_needs_a_glass_sized_area(thresholds):
     # few depth points on a glass-sized object: glass, with confidence from the depth fraction
     label, conf = classify(feat(metric_area=0.01, depth_fraction=0.05, height=0.0, xy_ratio=0.1), thresholds)
     assert label == "glass" and conf > 0.9
-    # a dish-sized object with few points is not made a glass by that rule
+    # a dish-sized flat object with few points is not made a glass, neither by that rule nor by the point split
+    # (its points fall below the split): it is a dish, with at most half the confidence, since the split disagreed
     big = feat(metric_area=0.03, depth_fraction=0.1, height=0.02, xy_ratio=0.9)
-    assert not thresholds.in_area("glass", big.metric_area)
-    assert classify(big, thresholds)[0] != "glass" or thresholds.point_area.is_low(big.point_area)
+    assert not thresholds.in_area("glass", big.metric_area) and thresholds.point_area.is_low(big.point_area)
+    label, conf = classify(big, thresholds)
+    assert label == "dish" and 0.25 <= conf <= 0.5
+    # a tall object a little larger than the glasses, with few points, is still a glass (not a flat dish)
+    tall = feat(metric_area=0.016, depth_fraction=0.1, height=0.12, xy_ratio=0.95)
+    assert not thresholds.in_area("glass", tall.metric_area) and thresholds.point_area.is_low(tall.point_area)
+    assert classify(tall, thresholds)[0] == "glass"
+    # and a flat object of glass size with few points stays a glass: the rule is for dish-sized objects only
+    small = feat(metric_area=0.01, depth_fraction=0.3, height=0.02, xy_ratio=0.9)
+    assert thresholds.point_area.is_low(small.point_area) and classify(small, thresholds)[0] == "glass"
 
 
 def test_area_outside_the_class_range_halves_the_confidence(thresholds):

@@ -45,9 +45,16 @@ def test_safe_transit_finds_a_way_clear_of_the_table_or_says_there_is_none():
     home, ready = robot.named_pose("home"), robot.named_pose("pregrasp_high")
     near = Pose2D(0.6 - 0.35, 0.0, 0.0)  # the table place: TIAGo's elbow swings out over the edge
     assert not path_clear(robot, home, transit(robot, home, ready), near, arena)
-    path = safe_transit(robot, home, ready, near, arena)
-    assert path is None or path_clear(robot, home, path, near, arena)
-    far = Pose2D(0.6 - 0.65, 0.0, 0.0)  # 30 cm further back there is room
+    assert safe_transit(robot, home, ready, near, arena) is None  # no way found: it says so
+    # 20 cm further back the straight transit still brushes the table, but a detour keeps off it
+    back = Pose2D(0.6 - 0.55, 0.0, 0.0)
+    assert not path_clear(robot, home, transit(robot, home, ready), back, arena)
+    path = safe_transit(robot, home, ready, back, arena)
+    assert path is not None and len(path) > len(transit(robot, home, ready))
+    assert path_clear(robot, home, path, back, arena)
+    assert all(abs(path[-1][j] - v) < 1e-4 for j, v in arm_waypoint(robot, ready).items())
+    far = Pose2D(0.6 - 0.65, 0.0, 0.0)  # 30 cm further back the straight transit is clear, and taken
+    assert path_clear(robot, home, transit(robot, home, ready), far, arena)
     path = safe_transit(robot, home, ready, far, arena)
     assert path is not None and path_clear(robot, home, path, far, arena)
     assert all(abs(path[-1][j] - v) < 1e-4 for j, v in arm_waypoint(robot, ready).items())

@@ -55,9 +55,14 @@ def test_dish_and_bowl_are_taken_from_above_at_the_rim_nearest_the_robot(cls):
     rec = _record(cls, "blue", (centre[0], centre[1], TABLE + size[2] / 2), size=size)
     plan = plan_grasp(rec, BASE, TABLE, GEO, tip_depth=0.03)
     assert np.allclose(plan.approach, [0, 0, -1])  # top-down
-    assert plan.paper_angles() == pytest.approx((plan.paper_angles()[0], 0.0, 0.0))
     to_robot = np.array([BASE.x, BASE.y]) - centre
     to_robot /= np.linalg.norm(to_robot)
+    roll, pitch, yaw = plan.paper_angles()
+    assert (pitch, yaw) == (0.0, 0.0)
+    # the pads' gap runs along the rim: the roll is the rim's tangent there, a quarter turn from the direction to
+    # the robot (up to the gripper's half-turn symmetry)
+    tangent = math.atan2(to_robot[1], to_robot[0]) + math.pi / 2
+    assert math.isclose(math.cos(2 * (roll - tangent)), 1.0, abs_tol=1e-9)
     rim = centre + (size[0] / 2 - GEO.rim_inset) * to_robot
     assert np.allclose(plan.position[:2], rim)  # the rim point nearest the robot
     assert np.allclose(plan.closing[:2], -to_robot) or np.allclose(plan.closing[:2], to_robot)  # across the rim

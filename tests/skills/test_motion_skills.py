@@ -307,9 +307,18 @@ def test_in_a_rack_a_dish_may_go_onto_a_bowl_but_nothing_goes_onto_or_under_a_gl
     bowl_in = [[0.5, 0.0, 0.07, False]]
     glass_in = [[0.5, 0.0, 0.035, True]]
     assert any(sp.on_top for sp in spots(rack, dish, 0.0, bowl_in, (0.0, 0.0), margin=0.0))
-    for sp in spots(rack, dish, 0.0, glass_in, (0.0, 0.0), margin=0.0):
+    # a dish cannot go onto the glass, and this rack has no room beside it
+    assert spots(rack, dish, 0.0, glass_in, (0.0, 0.0), margin=0.0) == []
+    # in a rack 42 cm wide there is room beside the glass, and only there
+    wide = Region(center=(0.5, 0.0, 0.3), size=(0.42, 0.42, 0.12))
+    beside = spots(wide, dish, 0.0, glass_in, (0.0, 0.0), margin=0.0)
+    assert beside and not any(sp.on_top for sp in beside)
+    for sp in beside:
         assert math.dist(sp.centre, (0.5, 0.0)) >= 0.09 + 0.035 - 1e-9
-    for sp in spots(rack, glass, 0.0, bowl_in, (0.0, 0.0), margin=0.0):
+    # a glass is never stood on a bowl: it goes beside it
+    glass_spots = spots(rack, glass, 0.0, bowl_in, (0.0, 0.0), margin=0.0)
+    assert glass_spots and not any(sp.on_top for sp in glass_spots)
+    for sp in glass_spots:
         assert math.dist(sp.centre, (0.5, 0.0)) >= 0.07 + 0.035 - 1e-9
 
 

@@ -82,7 +82,15 @@ def test_look_at_the_target_and_at_the_table():
     assert pan > 0.2  # the target is to the left
     s = LookAt("look", params=LookAt.Params(at="table"))
     s.setup(context=ctx)
+    t0 = ctx.clock.now()
     assert tick_until_done(s, ctx) == Status.SUCCESS
+    assert ctx.clock.now() - t0 >= 0.2 - 1e-9  # it waited for the head to settle
+    # the table's near edge is at x = 0.6 in front of the robot at (0.25, 0): it looks 0.3 m in from it, on the
+    # table top, and the head has turned there (the camera's optical axis goes through that point)
+    q = ctx.body.joint_positions()
+    cam = robot.camera_pose({n: v for n, v in q.items() if n in robot.joint_names})
+    d = cam[:3, :3].T @ (np.array([0.9 - 0.25, 0.0, 0.72]) - cam[:3, 3])
+    assert d[2] > 0 and math.hypot(d[0], d[1]) / d[2] < 0.01
     with pytest.raises(ValueError):
         LookAt.Params(pan=0.1)  # pan without tilt
     with pytest.raises(ValueError):

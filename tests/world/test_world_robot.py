@@ -45,12 +45,15 @@ def test_the_built_world_offers_a_body_and_keeps_sim_time(hsr_world):
 def test_an_arm_pushed_into_the_table_is_a_recorded_collision(hsr_world):
     w = hsr_world
     body = w.body
-    run(w, body.arm.follow([{"arm_lift_joint": 0.0, "arm_flex_joint": -1.57, "wrist_flex_joint": 0.0}]))
+    down = run(w, body.arm.follow([{"arm_lift_joint": 0.0, "arm_flex_joint": -1.57, "wrist_flex_joint": 0.0}]))
+    assert down.status is MotionStatus.FAILED and "blocked" in down.message  # the table stops the arm
     run(w, body.arm.follow([{"arm_lift_joint": 0.6}]))  # up from under the table top
     w.step(0.5)
     hits = [c for c in w.referee.report(left_arena=False)["collisions"] if c["with"] == "table"]
     assert hits, "the referee must see the arm hit the table"
-    assert all(c["severity"] in ("minor", "major") and c["force"] >= 0 and c["link"] for c in hits)
+    # driven into the table top by the lift, the arm presses with well over 100 N: a major collision (the 2018
+    # rulebook's line is 40 N)
+    assert all(c["severity"] == "major" and c["force"] > 100.0 and c["duration"] > 0 and c["link"] for c in hits)
     assert {c["link"] for c in hits} & {*w.spawned.link_index}
 
 
@@ -58,12 +61,12 @@ def test_scene_command_writes_views_and_ground_truth(tmp_path):
     from executive.cli import main
 
     code = main(["scene", "--robot", "justina", "--seed", "5", "--out", str(tmp_path)])
-    assert code in (0, 1)
+    assert code == 0  # Justina reaches her look_at_table pose (exit 1 would say she did not)
     for name in ("head_rgb.png", "head_depth.npy", "head_depth.png", "observer.png", "scene.json"):
         assert (tmp_path / name).is_file(), name
     scene = json.loads((tmp_path / "scene.json").read_text())
     assert scene["robot"] == "justina" and scene["seed"] == 5 and scene["scenario"] == "pgdc2018"
-    assert scene["sensor"] == "realsense_d435"
+    assert scene["sensor"] == "realsense_d435" and scene["notes"] == []
     assert len(scene["objects"]) == 5
     for o in scene["objects"]:
         assert set(o) >= {"id", "class", "kind", "colour", "pose"}
