@@ -35,7 +35,8 @@ from executive.source import Y, describe, parse_yaml, read_source
 from executive.spec import KINDS, KeyUse, NodeSpec, TreeSpec
 from executive.validation import check_data_flow, check_port_types
 
-TOP_LEVEL_KEYS = ("name", "description", "imports", "inputs", "root", "control_rate")
+TOP_LEVEL_KEYS = ("name", "description", "imports", "inputs", "root", "control_rate", "strategy")
+STRATEGIES = ("direct", "tray", "profile")  # `strategy:`: racks and basket, the tray, or the robot profile's choice
 _KEY_RE = re.compile(r"^/?[A-Za-z0-9_.\-]+(/[A-Za-z0-9_.\-]+)*$")
 _MAX_INCLUDE_DEPTH = 32
 
@@ -169,6 +170,7 @@ class _Loader:
                 )
             else:
                 control_rate = float(v)
+        strategy = self.strategy(top.get("strategy")) if not stack else None
         inputs = self.inputs(top.get("inputs"), scope)
         if "root" not in top:
             self.err(doc.mark, "the tree has no `root:`", "add `root:` with one node, e.g. a `sequence`")
@@ -183,7 +185,21 @@ class _Loader:
             control_rate=control_rate,
             description=description,
             files=list(self.order),
+            strategy=strategy,
         )
+
+    def strategy(self, y: Y | None) -> str | None:
+        """`strategy:`, the placing strategy the team declares to the referee (one per trial)."""
+        if y is None:
+            return None
+        if y.value not in STRATEGIES:
+            self.err(
+                y.mark,
+                f"`strategy` is one of {', '.join(STRATEGIES)}, found {describe(y)}",
+                "direct: racks and basket; tray: the tray; profile: what the robot's profile says",
+            )
+            return None
+        return str(y.value)
 
     def inputs(self, y: Y | None, scope: _Scope) -> list[str]:
         """`inputs:`: keys the including tree writes before the include (resolved in this file's scope)."""
@@ -988,5 +1004,7 @@ def dump_tree(spec: TreeSpec) -> str:
         data["imports"] = list(spec.imports)
     if spec.control_rate:
         data["control_rate"] = spec.control_rate
+    if spec.strategy:
+        data["strategy"] = spec.strategy
     data["root"] = spec_to_node_data(spec.root)
     return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from executive.artifacts import Artifact, read_index
-from executive.results import write_text_atomic
+from executive.results import task_done, write_text_atomic
 
 _CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Helvetica,Arial,sans-serif;margin:1.5rem auto;
@@ -25,7 +25,7 @@ table{border-collapse:collapse;margin:.5rem 0;font-size:.9rem}
 td,th{border:1px solid #ddd;padding:.25rem .6rem;text-align:left;vertical-align:top}th{background:#f4f4f4}
 .badge{display:inline-block;padding:.15rem .6rem;border-radius:.8rem;color:#fff;font-weight:600}
 .b-success{background:#2e9e4f}.b-failure,.b-error{background:#d64541}.b-timeout{background:#c77c0e}
-.b-interrupted{background:#777}
+.b-interrupted{background:#777}.b-stopped{background:#8e44ad}.b-short{background:#c77c0e}
 pre.tree{background:#fafafa;border:1px solid #e4e4e4;padding:.6rem;overflow-x:auto;font-size:.82rem;
 line-height:1.35}
 .st-success{color:#1f7a3b}.st-failure{color:#c0392b;font-weight:600}.st-running{color:#2463b5;font-weight:600}
@@ -47,6 +47,22 @@ def _table(rows: list[dict], columns: list[str]) -> str:
     head = "".join(f"<th>{_e(c)}</th>" for c in columns)
     body = "".join("<tr>" + "".join(f"<td>{_e(r.get(c))}</td>" for c in columns) + "</tr>" for r in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def _headline(result: dict) -> tuple[str, str]:
+    """The page's headline ("5 of 7 placed · 210 of 350 · tree SUCCESS") and its badge's colour class: green
+    only when every object is placed and the referee did not stop the robot."""
+    out = result.get("outcome") or {}
+    status = str(result.get("status", ""))
+    text = (
+        f"{out.get('placed', 0)} of {out.get('total', 0)} placed · {out.get('score', 0)} of {out.get('max', 0)}"
+        f" · tree {status.upper()}"
+    )
+    if status == "stopped" or result.get("stopped"):
+        return text + " · stopped by the referee", "stopped"
+    if status in ("error", "interrupted"):
+        return text, status
+    return text, "success" if task_done(result) else "short"
 
 
 def _rel(target: str | os.PathLike, base: Path) -> str:
@@ -71,10 +87,11 @@ def render_report(
     status = str(result.get("status", ""))
     score = result.get("score") or {}
     title = result.get("tree_name") or Path(str(result.get("tree", "tree"))).stem
+    headline, badge = _headline(result)
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>{_e(title)} — {_e(status)}</title><style>{_CSS}</style></head><body>",
-        f"<h1>{_e(title)} <span class='badge b-{_e(status)}'>{_e(status)}</span></h1>",
+        f"<title>{_e(title)} — {_e(headline)}</title><style>{_CSS}</style></head><body>",
+        f"<h1>{_e(title)} <span class='badge b-{badge}'>{_e(headline)}</span></h1>",
         f"<p class='muted'>{_e(result.get('reason', ''))}</p>",
         "<table>",
     ]
@@ -84,6 +101,7 @@ def render_report(
         ("scenario", result.get("scenario") or "the built-in default"),
         ("seed", result.get("seed")),
         ("score", f"{score.get('total', 0)} / {score.get('max', 0)}"),
+        ("rulebook", f"{score.get('rulebook')}, {score.get('strategy') or 'no'} strategy"),
         ("sim time", f"{float(result.get('sim_time_s', 0.0)):.1f} s"),
         ("wall time", f"{float(result.get('wall_time_s', 0.0)):.1f} s"),
         ("ticks", result.get("ticks")),
@@ -99,13 +117,19 @@ def render_report(
     if result.get("warnings"):
         parts.append("<h2>Warnings</h2><ul>" + "".join(f"<li>{_e(w)}</li>" for w in result["warnings"]) + "</ul>")
     parts.append("<h2>Score sheet</h2>")
-    parts.append(_table(list(score.get("items", [])), ["item", "points", "object"]))
+    if result.get("stopped"):
+        stop = result["stopped"]
+        parts.append(
+            f"<p class='err'>The referee stopped the robot at {_e(stop.get('time'))} s: {_e(stop.get('link'))} hit "
+            f"the {_e(stop.get('with'))} with {_e(stop.get('force'))} N. The score stands as it was then.</p>"
+        )
+    parts.append(_table(list(score.get("items", [])), ["item", "points", "object", "counted", "why"]))
     parts.append(f"<p><b>Total: {_e(score.get('total', 0))}</b> of {_e(score.get('max', 0))}</p>")
     parts.append("<h2>Objects</h2>")
     parts.append(
         _table(
             result.get("objects", []),
-            ["id", "class", "colour", "detected_as", "attempts", "grasped", "placed_in", "outcome"],
+            ["id", "class", "colour", "detected_as", "attempts", "grasped", "placed_in", "outcome", "why_not_placed"],
         )
     )
     parts.append("<h2>Collisions</h2>")

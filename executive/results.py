@@ -1,11 +1,14 @@
 """result.json: assemble the record of one trial and write it atomically.
 
-Fields (DESIGN.md): `tree`, `robot`, `scenario`, `seed`, `status`, `sim_time_s`, `wall_time_s`, `score`
-{`total`, `max`, `items`: [{`item`, `points`, `object`}]}, `objects` [{`id`, `class`, `colour`,
-`detected_as`, `attempts`, `grasped`, `placed_in`, `outcome`}], `collisions`, `versions`; plus `tree_name`,
-`ticks`, `reason`, `control_rate_hz`, `time_limit_s`, `files` and, for an error, `error`.
+Fields (DESIGN.md): `tree`, `robot`, `scenario`, `seed`, `status` (the tree's), `outcome` {`placed`, `total`,
+`score`, `max`} (the task's), `sim_time_s`, `wall_time_s`, `score` {`rulebook`, `strategy`, `total`, `max`,
+`items`: [{`item`, `points`, `object`, `counted`, `why`}]}, `objects` [{`id`, `class`, `colour`, `detected_as`,
+`attempts`, `grasped`, `picked`, `placed_in`, `rests_in`, `outcome`, `release` {`by`, `time`, `height_m`,
+`region`}, `why_not_placed`}], `collisions`, `stopped` (the referee's stop, or None), `versions`; plus
+`tree_name`, `ticks`, `reason`, `control_rate_hz`, `time_limit_s`, `rulebook`, `files` and, for an error,
+`error`.
 
-`status` is one of success, failure, timeout, interrupted, error. Writing goes to a temporary file in the
+`status` is one of success, failure, timeout, stopped (the referee stopped the robot), interrupted, error. Writing goes to a temporary file in the
 same folder, flushed to disk, then `os.replace`d over the old file: a reader never sees half a file, and an
 earlier result survives any failure before the replace.
 """
@@ -23,7 +26,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-EMPTY_SCORE = {"total": 0, "max": 0, "items": []}
+EMPTY_SCORE = {"rulebook": None, "strategy": None, "total": 0, "max": 0, "items": []}
 _DISTS = (
     "dishwasher-bt",
     "py-trees",
@@ -76,7 +79,7 @@ def object_rows(referee_objects: list[dict], detected: dict[str, str] | None = N
             "placed_in": o.get("placed_in"),
             "outcome": o.get("outcome"),
         }
-        for extra in ("kind", "state"):
+        for extra in ("kind", "state", "picked", "rests_in", "release", "why_not_placed"):
             if extra in o:
                 row[extra] = o[extra]
         rows.append(row)
@@ -98,32 +101,43 @@ def build_result(
 ) -> dict:
     """The result dict of one trial (see the module docstring); `extra` fields are added as given."""
     report = referee_report or {}
-    score = report.get("score") or dict(EMPTY_SCORE)
+    score = {**EMPTY_SCORE, **(report.get("score") or {})}
+    objects = object_rows(report.get("objects", []), detected)
     result = {
         "tree": tree,
         "robot": robot,
         "scenario": scenario,
         "seed": seed,
         "status": status,
+        "outcome": {
+            "placed": sum(1 for o in objects if o.get("placed_in")),
+            "total": len(objects),
+            "score": score["total"],
+            "max": score["max"],
+        },
         "sim_time_s": round(float(sim_time), 4),
         "wall_time_s": round(float(wall_time), 3),
-        "score": {
-            "total": score.get("total", 0),
-            "max": score.get("max", 0),
-            "items": list(score.get("items", [])),
-        },
-        "objects": object_rows(report.get("objects", []), detected),
+        "score": score,
+        "objects": objects,
         "collisions": list(report.get("collisions", [])),
+        "stopped": report.get("stopped"),
         "versions": versions(),
     }
     result.update(extra)
     return result
 
 
+def task_done(result: dict) -> bool:
+    """Whether the task is done, as the report's green badge says: every object placed and no referee stop."""
+    out = result.get("outcome") or {}
+    return bool(out.get("total")) and out.get("placed") == out.get("total") and not result.get("stopped")
+
+
 def fell_short(result: dict) -> bool:
     """Whether a trial is one to look into: it did not succeed, left an object unplaced, or hit something hard."""
     return (
         result.get("status") != "success"
+        or bool(result.get("stopped"))
         or any(not row.get("placed_in") for row in result.get("objects", []))
         or any(c.get("severity") == "major" for c in result.get("collisions", []))
     )

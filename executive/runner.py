@@ -9,8 +9,9 @@ One run:
 The tree is ticked at t = 0, dt, 2 dt, ... (dt = 1 / control_rate) on the context's clock, which must be a
 `SimClock` (or anything with `now()` and `advance(dt)`). Between two ticks the runner calls `world_step(dt)`
 and then advances the clock by dt. The run ends when the root returns SUCCESS or FAILURE, when the next tick
-would pass the time limit (status `timeout`), on Ctrl-C (`interrupted`) or when a behaviour raises (`error`).
-In the last three cases every running behaviour is halted with `root.stop(Status.INVALID)`, so each one's
+would pass the time limit (status `timeout`), when `stop_when()` gives a reason after a world step (`stopped`:
+the referee stops the robot after a major collision), on Ctrl-C (`interrupted`) or when a behaviour raises
+(`error`). In the last four cases every running behaviour is halted with `root.stop(Status.INVALID)`, so each one's
 `terminate(INVALID)` runs and cancels what it started; the outcome still comes back (nothing is re-raised).
 """
 
@@ -34,14 +35,15 @@ DEFAULT_CONTROL_RATE = 10.0
 DEFAULT_TIME_LIMIT = 600.0  # the rulebook's 10 minutes
 _EPS = 1e-9
 
-EXIT_CODES = {"success": 0, "failure": 1, "timeout": 1, "error": 1, "interrupted": 130}
+EXIT_CODES = {"success": 0, "failure": 1, "timeout": 1, "stopped": 1, "error": 1, "interrupted": 130}
 
 
 @dataclass
 class Outcome:
     """How a run ended.
 
-    `status`: success | failure (the root returned it), timeout (the time limit), interrupted (Ctrl-C),
+    `status`: success | failure (the root returned it), timeout (the time limit), stopped (`stop_when` said
+    why, e.g. the referee after a major collision), interrupted (Ctrl-C),
     error (a behaviour raised; `error` holds the traceback, `error_node` its name). `final_statuses` are the
     statuses of all nodes (parents first) just before any halt, i.e. what was running when the run stopped.
     """
@@ -97,6 +99,7 @@ class Runner:
         world_step: Callable[[float], None] | None = None,
         tracer: Any = None,
         on_tick: Callable[[int, float], None] | None = None,
+        stop_when: Callable[[], str | None] | None = None,
         realtime: bool = False,
     ):
         if control_rate <= 0:
@@ -118,6 +121,7 @@ class Runner:
         self.world_step = world_step
         self.tracer = tracer
         self.on_tick = on_tick
+        self.stop_when = stop_when
         self.realtime = realtime
         self.ticks = 0
         self._is_setup = False
@@ -188,6 +192,12 @@ class Runner:
                 if self.world_step is not None:
                     self.world_step(dt)
                 clock.advance(dt)
+                stop = self.stop_when() if self.stop_when is not None else None
+                if stop:
+                    status, reason = "stopped", stop
+                    final = self.statuses()
+                    self._halt_and_trace(stop)
+                    break
                 if self.realtime:
                     ahead = (clock.now() - sim0) - (time.perf_counter() - wall0)
                     if ahead > 0:

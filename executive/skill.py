@@ -16,7 +16,9 @@ while the world advances; `terminate()` cancels what is still running.
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -25,6 +27,16 @@ import py_trees
 from pydantic import BaseModel, ConfigDict
 
 _MISSING = object()
+_ACTING: contextvars.ContextVar[str | None] = contextvars.ContextVar("acting_skill", default=None)
+
+
+def acting_skill() -> str | None:
+    """The registered name of the skill being ticked or halted right now (None between skills).
+
+    A body can ask it to say which skill commanded a motion: the referee tells a `place` that let an object go
+    from a fallback's `open_gripper` by it.
+    """
+    return _ACTING.get()
 
 
 @dataclass(frozen=True)
@@ -102,6 +114,23 @@ class Skill(py_trees.behaviour.Behaviour):
     def setup(self, **kwargs: Any) -> None:
         """Keep the run's `SkillContext` (passed as `context=`)."""
         self.context = kwargs.get("context", self.context)
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        """py_trees' tick, with this skill named as the acting one while it runs (see `acting_skill`)."""
+        token = _ACTING.set(self.skill_name)
+        try:
+            visited = list(super().tick())
+        finally:
+            _ACTING.reset(token)
+        yield from visited
+
+    def stop(self, new_status: py_trees.common.Status) -> None:
+        """py_trees' stop, with this skill named as the acting one while it halts."""
+        token = _ACTING.set(self.skill_name)
+        try:
+            super().stop(new_status)
+        finally:
+            _ACTING.reset(token)
 
     # --- blackboard access through ports -------------------------------------------------------------
     def read(self, port: str, default: Any = _MISSING) -> Any:

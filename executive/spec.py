@@ -97,6 +97,7 @@ class TreeSpec:
     control_rate: float | None = None
     description: str = ""
     files: list[str] = field(default_factory=list)  # the main file and every included file
+    strategy: str | None = None  # direct | tray | profile (None: the profile's), declared to the referee
 
     def nodes(self) -> list[NodeSpec]:
         return list(self.root.iter())

@@ -141,6 +141,11 @@ class RobotProfile(_Strict):
     urdf: str | None = Field(None, description="URDF file, relative to the profile")
     urdf_builder: str | None = Field(None, description="'module:function' returning the URDF path")
     ik_seeds: str | None = Field(None, description="'module:function'(robot, frame) -> closed-form IK seeder")
+    strategy: Literal["direct", "tray"] = Field(
+        "direct",
+        description="where the team places with this robot when the tree leaves it to the profile: the racks and "
+        "basket (direct) or the tray",
+    )
     base: BaseSpec
     planning_groups: PlanningGroups
     coupled_joints: list[CoupledJoint] = Field(default_factory=list)

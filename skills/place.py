@@ -64,6 +64,16 @@ def _budget(candidates: list[Spot], n: int) -> list[Spot]:
     return [s for s in candidates if not s.on_top][:n] + [s for s in candidates if s.on_top][:n]
 
 
+def allowed(region: str, strategy: str | None) -> bool:
+    """Whether the declared strategy places into `region`: the tray only under `tray`, the racks and the basket
+    only under `direct`; any region when none is declared."""
+    if strategy == "tray":
+        return region == "tray"
+    if strategy == "direct":
+        return region != "tray"
+    return True
+
+
 def kind_of(object_class: str) -> str:
     """`cutlery` for cutlery, `tableware` for dishes, bowls and glasses."""
     return "cutlery" if object_class == "cutlery" else "tableware"
@@ -112,13 +122,17 @@ class Place(ActionSkill):
             0.015, ge=0.0, description="the palm stays this far above the region's walls when `max_drop` allows (m)"
         )
         max_drop: float = Field(
-            0.08, ge=0.0, description="the object may be let go this high above the floor to keep the palm up (m)"
+            0.035,
+            ge=0.0,
+            description="the object may be let go this high above the floor to keep the palm up (m; the referee "
+            "counts a fall of more than 5 cm as a drop)",
         )
 
     ports = {
         "target": In(dict, "/task/target", "the object held"),
         "grasp": In(dict, "/task/grasp", "the grasp executed by reach"),
         "region": In(str, "/task/place_region", "a region to try first (from approach_region)", required=False),
+        "strategy": In(str, "/task/strategy", "direct (racks and basket) or tray, as declared", required=False),
         "placement": Out(dict, "/task/placement", "where the object was put"),
     }
 
@@ -301,45 +315,54 @@ class Place(ActionSkill):
             return None
         return up[::-1]
 
-    def region_names(self, target: dict, first: str | None = None) -> list[str]:
-        """The preferred regions for the target's kind that the arena has (`region` port's first)."""
+    def region_names(self, target: dict, first: str | None = None, strategy: str | None = None) -> list[str]:
+        """The preferred regions for the target's kind that the arena has and the strategy allows (`region`
+        port's first; `strategy` None reads the `strategy` port)."""
         prm = self.params
         kind = kind_of(target["class"])
-        names = [n for n in prm.preferences.get(kind, []) if n in self.arena.placing_regions]
+        if strategy is None and "strategy" in self.keys:
+            strategy = self.read("strategy", None)
+        names = [n for n in prm.preferences.get(kind, []) if n in self.arena.placing_regions and allowed(n, strategy)]
         first = self.read("region", None) if first is None and "region" in self.keys else first
         if first in names:
             names = [first] + [n for n in names if n != first]
         if not names:
             known = ", ".join(sorted(self.arena.placing_regions)) or "none"
-            raise Abort(f"no placing region for {kind} among {prm.preferences.get(kind, [])}; the arena has {known}")
+            raise Abort(
+                f"no placing region for {kind} among {prm.preferences.get(kind, [])} under the {strategy} "
+                f"strategy; the arena has {known}"
+            )
         return names
 
-    def release_height(self, region, held: Held) -> float:
-        """Map-frame height of the grasp point at release: the object's bottom `release_gap` above the floor.
+    def release_heights(self, region, held: Held) -> list[float]:
+        """Map-frame heights of the grasp point at release to try, the gentlest first.
 
-        A hand that holds the object from the side (a glass) has the arm behind it at the same height, so it
-        stays `side_clearance` above the region's walls (the top of its box) and lets the object drop the rest.
-        A hand above the object lets go higher when that keeps its palm `wall_clearance` above the walls and
-        the object drops at most `max_drop`.
+        The gentlest has the object's bottom `release_gap` above the region's floor. A hand above the object
+        (top grasp) may let go higher, to keep its palm `wall_clearance` above the walls, while the object falls
+        at most `max_drop`. A hand beside the object (a glass) has the arm behind it at about its height: it
+        also tries with the hand `wall_clearance`, then `side_clearance`, above the walls (the top of the
+        region's box); the arm's clearance check decides which one is possible. A fall higher than the
+        referee's limit scores nothing, so the higher ones come last.
         """
         prm = self.params
         floor = float(region.center[2]) - float(region.size[2]) / 2.0
         walls = floor + float(region.size[2])
-        z = floor + held.hold_depth + prm.release_gap
+        gentle = floor + held.hold_depth + prm.release_gap
         if held.side_grasp:
-            return max(z, walls + prm.side_clearance)
+            return sorted({gentle, max(gentle, walls + prm.wall_clearance), max(gentle, walls + prm.side_clearance)})
         above = walls + prm.wall_clearance - self._palm
-        if z < above <= floor + held.hold_depth + prm.max_drop:
-            z = above
-        return z
+        heights = [gentle]
+        if gentle < above <= floor + held.hold_depth + prm.max_drop:
+            heights.append(above)
+        return heights
 
-    def _spots(self, name: str, held: Held, q: dict, odom: Pose2D) -> list:
+    def _spots(self, name: str, held: Held, q: dict, odom: Pose2D, z: float) -> list:
         """Candidate spots in region `name` for the object and the part of the hand that goes down between
-        the region's walls with it."""
+        the region's walls with it, released with the grasp point at height `z`."""
         prm = self.params
         region = self.arena.placing_regions[name]
         wall_top = float(region.center[2]) + float(region.size[2]) / 2.0
-        held = held.with_hand(hand_extent(self.robot, q, wall_top - self.release_height(region, held)))
+        held = held.with_hand(hand_extent(self.robot, q, wall_top - z))
         used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).get(name, [])
         keep_out = inside_regions(self.arena.placing_regions, name)
         return spots(
@@ -353,6 +376,10 @@ class Place(ActionSkill):
             prm.spacing.get(held.kind, DEFAULT_SPACING[held.kind]),
             keep_out=keep_out,
         )
+
+    def _heights(self, names: list[str], held: Held) -> list[tuple[str, float]]:
+        """(region, release height) pairs in the order to try: regions in order, each from its gentlest height."""
+        return [(n, z) for n in names for z in self.release_heights(self.arena.placing_regions[n], held)]
 
     def _clear(self, name: str, odom: Pose2D):
         """The predicate `q -> bool`: the arm keeps out of the dishwasher's boxes; the hand may enter `name`."""
@@ -399,9 +426,8 @@ class Place(ActionSkill):
             return None
         self._palm = palm_offset(self.robot, q)
         rot = grasp_frame_pose(self.robot, q)[:3, :3]
-        for name in names:
-            z = self.release_height(self.arena.placing_regions[name], held)
-            candidates = self._spots(name, held, q, odom)
+        for name, z in self._heights(names, held):
+            candidates = self._spots(name, held, q, odom, z)
             if not candidates:
                 c0, c1, g0, g1 = held.box
                 self._why.append(
@@ -442,10 +468,9 @@ class Place(ActionSkill):
         bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
         reach = robot.arm_reach
         shoulder_moves = math.hypot(max(d, prm.base_forward), d) + float(np.linalg.norm(reach.high[:2]) * prm.base_turn)
-        for name in names:
-            z = self.release_height(self.arena.placing_regions[name], held)
+        for name, z in self._heights(names, held):
             candidates = self._within_reach(
-                name, self._spots(name, held, q, odom), z, odom, OUT_OF_REACH, shoulder_moves
+                name, self._spots(name, held, q, odom, z), z, odom, OUT_OF_REACH, shoulder_moves
             )
             for spot in _budget(candidates, prm.max_base_spots):
                 release = odom.inverse_transform_point([spot.hand[0], spot.hand[1], z])
@@ -513,6 +538,7 @@ class ApproachRegion(ActionSkill):
         "grasp": In(dict, "/task/grasp", "the grasp executed by reach"),
         "region": Out(str, "/task/place_region", "the region chosen"),
         "place": Out(str, "/task/place_from", "the named place it drove to"),
+        "strategy": In(str, "/task/strategy", "direct (racks and basket) or tray, as declared", required=False),
     }
 
     def run(self):
@@ -535,7 +561,7 @@ class ApproachRegion(ActionSkill):
         )
         planner.context = self.context
         planner._why = []
-        regions = planner.region_names(target, first="")
+        regions = planner.region_names(target, first="", strategy=self.read("strategy", None))
         q = current_joints(self.robot, self.body)
         held = held_object(grasp, target, float(self.body.gripper.opening()))
         goal, chosen, where = self.arena.places[places[0]], None, places[0]

@@ -1,21 +1,30 @@
-"""The referee: ground truth of every object, arm-furniture collisions, and the 2018 P&G scoresheet.
+"""The referee: ground truth of every object, arm-furniture collisions, and the score sheet of a rulebook.
 
 It reads pybullet directly and is never handed to skills. The world calls `check()` every few physics steps.
 
 Object states: `in_gripper` (held by the assisted grasp), `on_table`, `lower_rack`, `upper_rack`, `basket`,
 `tray`, `on_floor`, `elsewhere` (on the door, the worktop, the robot, in the air...).
 
-Safe placing (2018 rules: "dumped or dropped objects are not scored"): an object counts in a region only once it
-has come to rest there (slower than `rest_speed` for `rest_time`), not while it falls or is held, and only if
-it was let go at most `max_drop_height` above where it came to rest. Being in a region means: its centre of mass
-over the region's footprint and above its floor, its lowest point below the rim, and its bounding box inside the
-footprint (2 cm of slack), so an object lying across a rack's edge is not in the rack.
+Placing as the referees call it ("dumped or dropped objects are not scored"): an object is placed in a region
+only when a placing skill (`referee.placing_skills`, default `place`) opened the fingers while the object was
+over the region and in it (its lowest point at most `max_drop_height` above the rim), it came to rest in that
+region (slower than `rest_speed` for `rest_time`), and its lowest point fell at most `max_drop_height` from the
+release to the rest. An object let go by any other skill (a fallback's `open_gripper`), that slipped out, or that
+was dropped scores nothing, wherever it lands. Being in a region means: its centre of mass over the region's
+footprint and above its floor, its lowest point below the rim, and its bounding box inside the footprint (2 cm
+of slack), so an object lying across a rack's edge is not in the rack. Each release is recorded: who opened the
+hand (the acting skill's name, "slip" when physics tore it out, "fault" for an injected slip), the height of
+the fall, and the region it was let go in.
 
-Scoresheet items that apply (RoboCup@Home 2018, P&G Dishwasher Challenge): tableware into a rack 40 each,
-cutlery into the basket 40 each; the tray alternative, tableware 30 and cutlery 35 each; autonomously leaving
-the arena 10; autonomously opening the dishwasher 50 only when the door started closed and the tree has a door
-skill. Not applicable here: putting the tray into the dishwasher (no skill moves the tray), the Cascade Pod
-and cleaning the spot (not simulated).
+Strategy: the sheets of 2018-2024 have the team choose the racks and basket (`direct`) or the tray (`tray`);
+the trial's strategy is declared before the run (`declare_strategy`) and locked at the first placing release.
+Under `direct`, tableware is placed in a rack and cutlery in the basket; under `tray`, both in the tray.
+
+A major collision (a contact between the robot and the table or dishwasher above `major_collision_force`)
+stops the trial, as the referees stop the robot: `stop_reason()` says why, and the score stands as it was.
+
+The score sheet is `world.scoring.score_sheet` applied to the facts gathered here (`facts()`), with the
+rulebook given to `report()` (`world/rulebooks/<year>.yaml`).
 """
 
 from __future__ import annotations
@@ -30,6 +39,8 @@ import pybullet as p
 from robots.body import Region
 from world import tableware
 from world.geometry import point_polygon_distance
+from world.rulebook import Rulebook, load_rulebook
+from world.scoring import ObjectFacts, Release, TrialFacts, score_sheet, why_not_placed
 from world.tableware import Material
 
 if TYPE_CHECKING:
@@ -37,21 +48,34 @@ if TYPE_CHECKING:
 
 REGION_ORDER = ("basket", "tray", "lower_rack", "upper_rack")
 TABLEWARE = ("dish", "bowl", "glass")
+STRATEGY_REGIONS = {  # where each kind counts as placed under each strategy
+    "direct": {"tableware": ("lower_rack", "upper_rack"), "cutlery": ("basket",)},
+    "tray": {"tableware": ("tray",), "cutlery": ("tray",)},
+}
 AABB_SLACK = 0.02
 NEAR_HAND = 0.10  # m: a gripper closure this close to an object is an attempt on it
+LIFTED = 0.05  # m: an object held this far above where it rested has been picked
+AT_TABLE = 0.35  # m: the base this close to the table's approach place has navigated to the table
+DOOR_CLOSED, DOOR_OPEN = 0.2, 1.2  # rad
 # An object that moved less than this (m, and about 0.2 deg) since its place was last worked out is where it was:
 # objects resting against each other in a rack never quite sleep.
 SAME_PLACE = 2e-4
 SAME_TURN = 1e-6  # 1 - |q . q'| of the orientations
-
-POINTS = {
-    "tableware into a rack": 40,
-    "cutlery into the basket": 40,
-    "tableware into the tray": 30,
-    "cutlery into the tray": 35,
-    "autonomously leaving the arena": 10,
-    "autonomously opening the dishwasher": 50,
+RELEASE_EVENTS = {"released": None, "lost": "slip", "slipped": "fault"}  # grasp-log event -> release `by`
+NOT_IN_THIS_WORLD = {
+    "pod_in_compartment": "not attempted: the world has no pod or tab yet",
+    "pod_in_dishwasher": "not attempted: the world has no pod or tab yet",
+    "pod_picked": "not attempted: the world has no pod or tab yet",
+    "spot_cleaned": "not attempted: the world has no dirty spot yet",
+    "wiped": "not attempted: the world has no dirty spot yet",
+    "spot_smudged": "not incurred: the world has no dirty spot yet",
+    "human_help": "not incurred: no person helps in the simulation",
 }
+
+
+def kind_of(object_class: str) -> str:
+    """`cutlery` for cutlery, `tableware` for everything else the sheets place."""
+    return "cutlery" if object_class == "cutlery" else "tableware"
 
 
 @dataclass
@@ -73,12 +97,19 @@ class Track:
     state: str = "on_table"
     grasped: bool = False
     attempts: int = 0
-    placed_in: str | None = None
-    rest_region: str | None = None
-    dropped: bool = False
+    rest_region: str | None = None  # the region it rests in, whatever let it go
+    placing: bool = False  # its last release was a placing one that came to rest where it was let go, gently
     still_since: float | None = 0.0
     held: bool = False
-    release_z: float | None = None
+    rest_low: float | None = None  # z of its lowest point at its last rest
+    rest_state: str = "on_table"  # its state at its last rest
+    rest_up: float = 1.0  # z of its own up axis at its last rest
+    pending: Release | None = None  # let go, not yet at rest
+    pending_low: float = 0.0  # z of its lowest point when it was let go
+    release: Release | None = None  # the last release, with the height of its fall
+    drops: int = 0
+    picked_at: float | None = None
+    from_floor: bool = False
 
 
 @dataclass
@@ -107,16 +138,35 @@ class Referee:
         self.spec = w.scenario.referee
         self.regions: dict[str, Region] = dict(w.dishwasher.scoring_regions)
         self.tracks = {o.id: Track() for o in w.objects}
+        for o in w.objects:
+            pose = p.getBasePositionAndOrientation(o.body_id, physicsClientId=w.client)
+            self.tracks[o.id].rest_low = float(self._extent(o, pose)[0][2])
         self._furniture = {w.furniture.table: "table"}
         for bid in w.dishwasher.body_ids():
             self._furniture[bid] = "dishwasher"
-        self._door_start = w.dishwasher.door_angle()
+        self._door_start = self._door_max = w.dishwasher.door_angle()
         self._dishwasher_polys = [ob.polygon() for ob in w.obstacles if ob.name.startswith("dishwasher")]
         self._places: dict[str, tuple] = {}  # object id -> (pose, region, state), while it does not move
         self._link_names: dict[int, str] = {}
         if w.spawned is not None:
             self._link_names = {i: name for name, i in w.spawned.link_index.items()}
+        self.strategy: str | None = None
+        self.strategy_note = ""
+        self._strategy_locked = False
+        self.stop: dict | None = None
+        self.reached_table = False
         self.check(0.0)
+
+    # -- what the team declares ----------------------------------------------------------------------------
+
+    def declare_strategy(self, strategy: str) -> None:
+        """The team's strategy (`direct` or `tray`); after the first placing release it can no longer change."""
+        if strategy not in STRATEGY_REGIONS:
+            raise ValueError(f"unknown strategy {strategy!r}: choose one of {', '.join(STRATEGY_REGIONS)}")
+        if self._strategy_locked and strategy != self.strategy:
+            self.strategy_note = f"{strategy} declared after the first placement; {self.strategy} stands"
+            return
+        self.strategy = strategy
 
     # -- per-step check ----------------------------------------------------------------------------------
 
@@ -128,13 +178,11 @@ class Referee:
         for obj in w.objects:
             tr = self.tracks[obj.id]
             pose = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=client)
-            pos = pose[0]
             if held == obj.body_id:
-                tr.state, tr.grasped, tr.held, tr.still_since = "in_gripper", True, True, None
-                tr.dropped = False
+                self._while_held(obj, tr, pose, now)
                 continue
             if tr.held:  # just let go
-                tr.held, tr.release_z, tr.still_since = False, pos[2], None
+                self._let_go(obj, tr, pose, now)
             lin, ang = p.getBaseVelocity(obj.body_id, physicsClientId=client)
             still = math.hypot(*lin) < spec.rest_speed and math.hypot(*ang) < spec.rest_angular_speed
             region, tr.state = self._where(obj, pose)
@@ -143,16 +191,70 @@ class Referee:
                 continue
             if tr.still_since is None:
                 tr.still_since = now
-            if now - tr.still_since + 1e-9 < spec.rest_time:
-                continue
-            # at rest: decide where it lies (once per rest)
-            if tr.release_z is not None:
-                tr.dropped = region is not None and tr.release_z - pos[2] > spec.max_drop_height
-                tr.release_z = None
-            tr.rest_region = region
-            tr.placed_in = region if region is not None and not tr.dropped else None
+            if now - tr.still_since + 1e-9 >= spec.rest_time:
+                self._at_rest(obj, tr, pose, region)
         self._attempts()
         self._contacts(now)
+        self._robot_and_door()
+
+    def _while_held(self, obj: WorldObject, tr: Track, pose, now: float) -> None:
+        """In the hand: it has been picked once it is lifted `LIFTED` above where it rested."""
+        tr.state, tr.grasped, tr.held, tr.still_since = "in_gripper", True, True, None
+        if tr.picked_at is None and tr.rest_low is not None and self._extent(obj, pose)[0][2] - tr.rest_low >= LIFTED:
+            tr.picked_at, tr.from_floor = now, tr.rest_state == "on_floor"
+
+    def _let_go(self, obj: WorldObject, tr: Track, pose, now: float) -> None:
+        """The hand no longer holds it: record who let it go, from where, and over which region."""
+        tr.held, tr.still_since = False, None
+        low = float(self._extent(obj, pose)[0][2])
+        by = self._released_by(obj)
+        region = self._release_region(obj, pose)
+        if by in self.spec.placing_skills and region is not None and not self._strategy_locked:
+            self._strategy_locked = True
+            if self.strategy is None:
+                self.strategy = "tray" if region == "tray" else "direct"
+                self.strategy_note = f"no strategy declared: {self.strategy} taken from the first placement"
+        tr.pending, tr.pending_low = Release(by=by, time=now, region=region), low
+
+    def _at_rest(self, obj: WorldObject, tr: Track, pose, region: str | None) -> None:
+        """Once still for `rest_time`: where it lies, and whether its last release placed it there."""
+        low = float(self._extent(obj, pose)[0][2])
+        if tr.pending is not None:
+            rel = tr.pending
+            height = max(0.0, tr.pending_low - low)
+            tr.release = Release(by=rel.by, time=rel.time, height_m=height, region=rel.region)
+            tr.pending = None
+            gentle = height <= self.spec.max_drop_height + 1e-9
+            tr.drops += not gentle
+            tr.placing = gentle and rel.by in self.spec.placing_skills and rel.region is not None
+        tr.placing = tr.placing and region is not None and tr.release is not None and region == tr.release.region
+        tr.rest_region, tr.rest_low, tr.rest_state = region, low, tr.state
+        tr.rest_up = 1.0 - 2.0 * (pose[1][0] ** 2 + pose[1][1] ** 2)  # z of the object's own z axis
+
+    def _released_by(self, obj: WorldObject) -> str:
+        """Who opened the hand on `obj`: the last release event of the body's grasp log about it."""
+        log = getattr(self.world.body, "grasp_log", None) or []
+        for event in reversed(log):
+            if event.get("object") == obj.body_id and event.get("event") in RELEASE_EVENTS:
+                named = RELEASE_EVENTS[event["event"]]
+                return named or str(event.get("by") or "unknown")
+        return "unknown"
+
+    def _release_region(self, obj: WorldObject, pose) -> str | None:
+        """The scoring region the object is over and in as it is let go (lowest point at most
+        `max_drop_height` above the rim), or None."""
+        return self._region_of(obj, pose, above_rim=self.spec.max_drop_height)
+
+    def _robot_and_door(self) -> None:
+        """What the sheets judge of the robot and the door: has the base been to the table; how far the door
+        has opened."""
+        w = self.world
+        self._door_max = max(self._door_max, w.dishwasher.door_angle())
+        table = w.arena.places.get("table") if w.arena is not None else None
+        if self.reached_table or w.spawned is None or table is None:
+            return
+        x, y, _ = p.getBasePositionAndOrientation(w.spawned.body_id, physicsClientId=w.client)[0]
+        self.reached_table = math.hypot(x - table.x, y - table.y) <= AT_TABLE
 
     def _where(self, obj: WorldObject, pose) -> tuple[str | None, str]:
         """(scoring region or None, state) of the object at `pose`; reused while the object does not move."""
@@ -164,12 +266,13 @@ class Referee:
         self._places[obj.id] = where
         return where[1], where[2]
 
-    def _region_of(self, obj: WorldObject, pose) -> str | None:
+    def _region_of(self, obj: WorldObject, pose, above_rim: float = 0.0) -> str | None:
         """The scoring region the object lies in, or None.
 
         In: the centre of mass over the region's footprint and above its floor, the bottom of the object below
-        the region's rim, and the object's bounding box within the footprint (AABB_SLACK to spare). The box is
-        that of the object's collision geometry at its pose (pybullet's own AABB is up to 4 cm wider).
+        the region's rim (up to `above_rim` over it, for a release), and the object's bounding box within the
+        footprint (AABB_SLACK to spare). The box is that of the object's collision geometry at its pose
+        (pybullet's own AABB is up to 4 cm wider).
         """
         pos = pose[0]
         aabb = None
@@ -179,13 +282,17 @@ class Referee:
                 continue
             (cx, cy, cz), (sx, sy, sz) = r.center, r.size
             floor, rim = cz - sz / 2, cz + sz / 2
-            if not (abs(pos[0] - cx) <= sx / 2 and abs(pos[1] - cy) <= sy / 2 and floor - 0.02 <= pos[2] <= rim + 0.2):
+            if not (
+                abs(pos[0] - cx) <= sx / 2
+                and abs(pos[1] - cy) <= sy / 2
+                and floor - 0.02 <= pos[2] <= rim + 0.2 + above_rim
+            ):
                 continue
             if aabb is None:
                 aabb = self._extent(obj, pose)
             lo, hi = aabb
             if (
-                lo[2] <= rim - 0.005
+                lo[2] <= rim - 0.005 + above_rim
                 and lo[0] >= cx - sx / 2 - AABB_SLACK
                 and hi[0] <= cx + sx / 2 + AABB_SLACK
                 and lo[1] >= cy - sy / 2 - AABB_SLACK
@@ -266,21 +373,10 @@ class Referee:
                     ep = self._open[key] = Contact(now, link, name, force, now)
                 ep.force, ep.seen = max(ep.force, force), now
                 seen.add(key)
+                if self.stop is None and force > self.spec.major_collision_force:
+                    self.stop = {"time": round(now, 3), "link": link, "with": name, "force": round(force, 1)}
         for key in [k for k in self._open if k not in seen]:
-            self._close(self._open.pop(key))
-
-    def _close(self, ep: Contact) -> None:
-        severity = "major" if ep.force > self.spec.major_collision_force else "minor"
-        self.collisions.append(
-            {
-                "time": round(ep.start, 3),
-                "link": ep.link,
-                "with": ep.other,
-                "severity": severity,
-                "force": round(ep.force, 1),
-                "duration": round(ep.seen - ep.start, 3),
-            }
-        )
+            self.collisions.append(self._episode(self._open.pop(key)))
 
     # -- queries -----------------------------------------------------------------------------------------
 
@@ -290,89 +386,154 @@ class Referee:
 
     def all_collisions(self) -> list[dict]:
         """Closed contact episodes and the ones still going on."""
-        out = list(self.collisions)
-        for ep in self._open.values():
-            severity = "major" if ep.force > self.spec.major_collision_force else "minor"
-            out.append(
-                {
-                    "time": round(ep.start, 3),
-                    "link": ep.link,
-                    "with": ep.other,
-                    "severity": severity,
-                    "force": round(ep.force, 1),
-                    "duration": round(ep.seen - ep.start, 3),
-                }
-            )
-        return sorted(out, key=lambda c: c["time"])
+        return sorted([*self.collisions, *(self._episode(ep) for ep in self._open.values())], key=lambda c: c["time"])
+
+    def _episode(self, ep: Contact) -> dict:
+        severity = "major" if ep.force > self.spec.major_collision_force else "minor"
+        return {
+            "time": round(ep.start, 3),
+            "link": ep.link,
+            "with": ep.other,
+            "severity": severity,
+            "force": round(ep.force, 1),
+            "duration": round(ep.seen - ep.start, 3),
+        }
 
     def major_collision(self) -> bool:
         """Whether a major collision happened (the rules stop the run)."""
-        return any(c["severity"] == "major" for c in self.all_collisions())
+        return self.stop is not None or any(c["severity"] == "major" for c in self.all_collisions())
+
+    def stop_reason(self) -> str | None:
+        """Why the referee stops the trial (a major collision), or None while it goes on."""
+        s = self.stop
+        if s is None:
+            return None
+        return f"major collision: {s['link']} hit the {s['with']} with {s['force']:g} N at {s['time']:.1f} s"
+
+    def placed_in(self, obj: WorldObject) -> str | None:
+        """The region the object counts as placed in under the trial's strategy, or None."""
+        tr = self.tracks[obj.id]
+        if tr.state == "in_gripper" or not tr.placing or tr.rest_region is None:
+            return None
+        fits = STRATEGY_REGIONS[self.strategy or "direct"][kind_of(obj.object_class)]
+        return tr.rest_region if tr.rest_region in fits else None
 
     def outcome(self, obj: WorldObject) -> str:
-        """placed, placed_in_tray, wrong_place, dropped, in_gripper, on_table, on_floor or elsewhere."""
+        """placed, placed_in_tray, wrong_place, dropped, let_go, in_gripper, on_table, on_floor or elsewhere.
+
+        `wrong_place`: placed gently, but where the strategy does not count it (tableware in the basket);
+        `dropped`: its last release fell more than `max_drop_height`; `let_go`: it rests in a region, let go by
+        something other than a placing skill or slipped out.
+        """
         tr = self.tracks[obj.id]
         if tr.state == "in_gripper":
             return "in_gripper"
-        if tr.placed_in is not None:
-            if tr.placed_in == "tray":
-                return "placed_in_tray"
-            fits = tr.placed_in == "basket" if obj.object_class == "cutlery" else True
-            return "placed" if fits else "wrong_place"
-        if tr.dropped and tr.rest_region is not None:
+        where = self.placed_in(obj)
+        if where is not None:
+            return "placed_in_tray" if where == "tray" else "placed"
+        if tr.placing and tr.rest_region is not None:
+            return "wrong_place"
+        rel = tr.release
+        if rel is not None and rel.height_m is not None and rel.height_m > self.spec.max_drop_height + 1e-9:
             return "dropped"
+        if tr.rest_region is not None and rel is not None:
+            return "let_go"
         return tr.state if tr.state in ("on_table", "on_floor") else "elsewhere"
 
-    def _item(self, obj: WorldObject) -> tuple[str, int]:
-        tr = self.tracks[obj.id]
-        where = tr.placed_in if tr.state != "in_gripper" else None
-        if obj.object_class in TABLEWARE:
-            if where in ("lower_rack", "upper_rack", "basket"):
-                return "tableware into a rack", POINTS["tableware into a rack"]
-            if where == "tray":
-                return "tableware into the tray", POINTS["tableware into the tray"]
-            return "tableware into a rack", 0
-        if where == "basket":
-            return "cutlery into the basket", POINTS["cutlery into the basket"]
-        if where == "tray":
-            return "cutlery into the tray", POINTS["cutlery into the tray"]
-        return "cutlery into the basket", 0
+    def _correct(self, obj: WorldObject, tr: Track) -> bool:
+        """Whether it rests as a person would put it: a plate on its edge in a rack, a bowl or a glass upside
+        down in a rack, cutlery in the basket."""
+        if obj.object_class == "cutlery":
+            return tr.rest_region == "basket"
+        if tr.rest_region not in ("lower_rack", "upper_rack"):
+            return False
+        if obj.object_class == "dish":
+            return abs(tr.rest_up) < 0.5
+        return tr.rest_up < -0.5
 
-    def report(self, left_arena: bool, door_skill: bool = False) -> dict:
-        """The score sheet, per-object outcomes and the collisions (see the module doc for the items)."""
+    def facts(self, left_arena: bool) -> TrialFacts:
+        """What this trial's referee saw, for `world.scoring.score_sheet`."""
         w = self.world
-        self.check(w.time)
-        items, total, maximum = [], 0, 0
-        for obj in w.objects:
-            name, points = self._item(obj)
-            items.append({"item": name, "points": points, "object": obj.id})
-            total += points
-            maximum += (
-                POINTS["tableware into a rack"] if obj.object_class in TABLEWARE else POINTS["cutlery into the basket"]
-            )
-        leave = POINTS["autonomously leaving the arena"]
-        items.append({"item": "autonomously leaving the arena", "points": leave if left_arena else 0, "object": None})
-        total += leave if left_arena else 0
-        maximum += leave
-        not_applicable = [
-            {"item": "tray into the dishwasher", "reason": "no skill moves the tray"},
-            {"item": "Cascade Pod", "reason": "not simulated"},
-            {"item": "cleaning the spot", "reason": "not simulated"},
-        ]
-        door_closed_at_start = self._door_start < 0.2
-        if door_skill and door_closed_at_start:
-            opened = w.dishwasher.door_angle() > 1.2
-            pts = POINTS["autonomously opening the dishwasher"]
-            items.append(
-                {"item": "autonomously opening the dishwasher", "points": pts if opened else 0, "object": None}
-            )
-            total += pts if opened else 0
-            maximum += pts
-        else:
-            reason = "the door was open at the start" if not door_closed_at_start else "the tree has no door skill"
-            not_applicable.insert(0, {"item": "autonomously opening the dishwasher", "reason": reason})
         objects = []
         for obj in w.objects:
+            tr = self.tracks[obj.id]
+            placed = self.placed_in(obj)
+            if placed is None and tr.placing and tr.state != "in_gripper":
+                placed = tr.rest_region  # gently placed where this strategy does not count it: the sheet says so
+            objects.append(
+                ObjectFacts(
+                    id=obj.id,
+                    object_class=obj.object_class,
+                    state=tr.state,
+                    placed_in=placed,
+                    rests_in=tr.rest_region if tr.state != "in_gripper" else None,
+                    release=tr.release,
+                    picked_at=tr.picked_at,
+                    from_floor=tr.from_floor,
+                    correct=placed is not None and self._correct(obj, tr),
+                    drops=tr.drops,
+                )
+            )
+        events, notes = self._events(left_arena)
+        return TrialFacts(
+            objects=tuple(objects),
+            events=events,
+            notes=notes,
+            strategy=self.strategy,
+            max_drop_height=self.spec.max_drop_height,
+        )
+
+    def _events(self, left_arena: bool) -> tuple[dict[str, int], dict[str, str]]:
+        """The trial's events, and a note for each judge that did not happen."""
+        d = self.world.dishwasher
+        events: dict[str, int] = {}
+        notes = dict(NOT_IN_THIS_WORLD)
+        stopped = self.stop_reason()
+        if left_arena and stopped is None:
+            events["left_arena"] = 1
+        notes["left_arena"] = f"stopped by the referee ({stopped})" if stopped else "did not leave the arena in time"
+        if self.reached_table:
+            events["reached_table"] = 1
+        notes["reached_table"] = "never drove to the table"
+        door = d.door_angle()
+        if self._door_start < DOOR_CLOSED and door > DOOR_OPEN:
+            events["door_opened"] = 1
+        if self._door_max > DOOR_OPEN and door < DOOR_CLOSED:
+            events["door_closed"] = 1
+        started_open = self._door_start > DOOR_OPEN
+        notes["door_opened"] = (
+            "not attempted: the door was open at the start (the team did not ask for it closed)"
+            if started_open
+            else "not attempted: the door stayed closed"
+        )
+        notes["door_closed"] = (
+            "not attempted: the door stayed open"
+            if self._door_max > DOOR_OPEN
+            else ("not attempted: the door was never open")
+        )
+        racks_out = d.state.lower_out and d.state.upper_out
+        notes["rack_pulled"] = (
+            "not attempted: the racks were out at the start" if racks_out else "not attempted: the racks stayed in"
+        )
+        notes["rack_pushed"] = (
+            "not attempted: the racks stayed out" if racks_out else "not attempted: the racks were in"
+        )
+        notes["tray_in_dishwasher"] = (
+            "not attempted: the tray stayed on top of the dishwasher" if d.tray_id is not None else "no tray here"
+        )
+        return events, notes
+
+    def report(self, left_arena: bool, rulebook: Rulebook | None = None) -> dict:
+        """The score sheet (by `rulebook`, default 2018), per-object outcomes and releases, and the collisions."""
+        w = self.world
+        self.check(w.time)
+        book = rulebook if rulebook is not None else load_rulebook()
+        facts = self.facts(left_arena)
+        sheet = score_sheet(book, facts)
+        if self.strategy_note:
+            sheet["strategy_note"] = self.strategy_note
+        objects = []
+        for obj, fact in zip(w.objects, facts.objects, strict=True):
             tr = self.tracks[obj.id]
             objects.append(
                 {
@@ -382,15 +543,22 @@ class Referee:
                     "colour": obj.colour,
                     "state": tr.state,
                     "grasped": tr.grasped,
+                    "picked": tr.picked_at is not None,
                     "attempts": tr.attempts,
-                    "placed_in": tr.placed_in,
+                    "placed_in": self.placed_in(obj),
+                    "rests_in": fact.rests_in,
                     "outcome": self.outcome(obj),
+                    "release": tr.release.as_dict() if tr.release is not None else None,
+                    "why_not_placed": None
+                    if self.placed_in(obj)
+                    else why_not_placed(fact, sheet["strategy"], self.spec.max_drop_height),
                 }
             )
         return {
-            "score": {"total": total, "max": maximum, "items": items, "not_applicable": not_applicable},
+            "score": sheet,
             "objects": objects,
             "collisions": self.all_collisions(),
+            "stopped": self.stop,
             "faults": w.faults.report(),
             "sensor": {"frames": w.sensor.stats.frames, "dropped": w.sensor.stats.dropped},
         }

@@ -291,7 +291,12 @@ class RefereeSpec(_Strict):
     rest_speed: float = Field(0.02, gt=0, description="m/s below which an object may be at rest")
     rest_angular_speed: float = Field(0.3, gt=0, description="rad/s")
     rest_time: float = Field(0.3, gt=0, description="s an object must stay still to count as at rest")
-    max_drop_height: float = Field(0.30, gt=0, description="higher falls from the hand are drops (no score), m")
+    max_drop_height: float = Field(
+        0.05, gt=0, description="m: an object let go higher than this above where it comes to rest is dropped"
+    )
+    placing_skills: tuple[str, ...] = Field(
+        ("place",), min_length=1, description="skills whose release of an object counts as placing it"
+    )
     major_collision_force: float = Field(40.0, gt=0, description="N; above it an arm-table contact is major")
     check_every: int = Field(8, ge=1, le=240, description="physics steps between referee checks")
 
@@ -309,6 +314,7 @@ class Scenario(_Strict):
     name: str
     description: str = ""
     time_limit: float = Field(600.0, gt=0, description="s (the 2018 test: 10 minutes)")
+    rulebook: int | None = Field(None, description="the year whose score sheet judges this scenario (default 2018)")
     table: TableSpec = TableSpec()
     dishwasher: DishwasherSpec = DishwasherSpec()
     objects: list[ObjectSpec] = Field(min_length=1, max_length=24)
@@ -439,6 +445,11 @@ def _read_yaml(text: str, source: str) -> tuple[Any, dict]:
         problem = getattr(exc, "problem", None) or str(exc)
         raise ScenarioError(f"{where}: not valid YAML: {problem}") from None
     return data, (_marks(node) if node is not None else {})
+
+
+def yaml_marks(path: Path) -> dict[tuple, tuple[int, int]]:
+    """(line, column) of every key and item of a YAML file that has been read once already, by path."""
+    return _read_yaml(Path(path).read_text(), str(path))[1]
 
 
 def load_yaml_model(path: Path, model: type[M]) -> M:

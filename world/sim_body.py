@@ -20,7 +20,7 @@ Cancelling any motion leaves the robot still (joints held where they are measure
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -507,7 +507,8 @@ class SimBody:
 
     Sim-only, for the world and the referee (not in `robots.Body`): `pre_step(dt)` (the world calls it before
     every physics step), `held_object()`, `grasp_log` (dicts with `time`, `event`, `object`, `reason`; events
-    "grasped", "missed" (closed on nothing graspable), "released" (opened), "slipped" (a fault; the reason
+    "grasped", "missed" (closed on nothing graspable), "released" (opened; `by` names the skill that opened it,
+    from `acting`, a callable the composition root sets), "slipped" (a fault; the reason
     says "as it closed" or "during the carry"), "lost" (torn from the grasp or a pad lost it)),
     `joint_velocities()`, `busy()`, `stop_all()`.
     """
@@ -538,6 +539,7 @@ class SimBody:
         self.faults = faults
         self.collision_margin = float(collision_margin)
         self.grasp_log: list[dict] = []
+        self.acting: Callable[[], str | None] = lambda: None
         self._read_profile(robot.profile)
         self._check_joints()
         self._gripper_joints = tuple(self._gripper_spec.joints) + tuple(f for f, *_ in self._gripper_spec.coupled)
@@ -762,7 +764,7 @@ class SimBody:
             return _failed("gripper", f"width {width} outside [{g.min_opening}, {g.max_opening}] m")
         released = self._grasp.release()
         if released is not None:
-            self._log("released", released, "the gripper opened")
+            self._log("released", released, "the gripper opened", by=self.acting())
         self._slip_at = None
         target = {n: v for n, v in self.robot.gripper_joint_values(width).items() if n in g.open}
         return self._start_joints("gripper", list(g.joints), [target], 1.0)
@@ -854,8 +856,11 @@ class SimBody:
                 p.changeDynamics(robot, link, lateralFriction=friction, physicsClientId=self.client)
             self._hand_friction = {}
 
-    def _log(self, event: str, obj: int | None, reason: str) -> None:
-        self.grasp_log.append({"time": self.time(), "event": event, "object": obj, "reason": reason})
+    def _log(self, event: str, obj: int | None, reason: str, by: str | None = None) -> None:
+        entry = {"time": self.time(), "event": event, "object": obj, "reason": reason}
+        if by is not None:
+            entry["by"] = by
+        self.grasp_log.append(entry)
 
     def held_object(self) -> int | None:
         """The pybullet id of the object held by the assisted grasp, or None (sim-only, for the referee)."""

@@ -35,6 +35,24 @@ def add_world_options(p: argparse.ArgumentParser, out_default: str | None = "run
     p.add_argument("--out", metavar="DIR", default=out_default, help=f"output folder (default: {out_default})")
 
 
+def add_rulebook_options(p: argparse.ArgumentParser) -> None:
+    """--rulebook (the score sheet) and --time-limit (default: the rulebook's), for the commands that run trials."""
+    p.add_argument(
+        "--rulebook",
+        metavar="YEAR|FILE",
+        default=None,
+        help="score sheet: a year (2018, 2019, 2023, 2024, 2025, 2026) or a rulebook YAML "
+        "(default: the scenario's `rulebook:`, else 2018)",
+    )
+    p.add_argument(
+        "--time-limit",
+        type=float,
+        metavar="S",
+        default=None,
+        help="sim-time limit in seconds (default: the rulebook's, 600 s in 2018, 420 s in 2026)",
+    )
+
+
 _loaded_project_skills = False
 _skill_problems: list[str] = []
 

@@ -61,6 +61,7 @@ def run_spec(spec: TrialSpec) -> dict:
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register `evaluate` and its options on the CLI's subparsers."""
     from executive.backends import available_cpus
+    from executive.cli.common import add_rulebook_options
 
     p = subparsers.add_parser(
         "evaluate",
@@ -117,7 +118,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         default=None,
         help="directory Ray ships to its workers (tree, scenario files)",
     )
-    p.add_argument("--time-limit", metavar="S", type=float, default=None, help="sim-time limit per trial in seconds")
+    add_rulebook_options(p)
     p.add_argument("--out", metavar="DIR", default="runs/evaluation", help="output directory (default runs/evaluation)")
     p.add_argument("--redo-errors", action="store_true", help="run again the trials that crashed last time")
     p.add_argument("--force", action="store_true", help="reuse an --out that holds another evaluation's trials")
@@ -167,6 +168,13 @@ def _check_inputs(args: argparse.Namespace) -> str | None:
             return f"--{name.replace('_', '-')} {v}: give a fraction between 0 and 1"
     if args.time_limit is not None and args.time_limit <= 0:
         return f"--time-limit {args.time_limit}: give a positive number of seconds"
+    if args.rulebook is not None:
+        from world.rulebook import RulebookError, load_rulebook
+
+        try:
+            load_rulebook(args.rulebook)
+        except RulebookError as exc:
+            return str(exc)
     return None
 
 
@@ -317,6 +325,8 @@ def run(args: argparse.Namespace, trial_fn: Any = None) -> int:
         if code is not None:
             return code
     options: dict[str, Any] = {} if args.time_limit is None else {"time_limit": args.time_limit}
+    if args.rulebook is not None:
+        options["rulebook"] = args.rulebook
     reports = "none" if args.no_report else args.reports
     if reports != "all":
         options["report"] = False if reports == "none" else "failed"

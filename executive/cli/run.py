@@ -32,6 +32,7 @@ from executive.artifacts import ArtifactStore
 from executive.cli.common import (
     EXIT_INTERRUPTED,
     ROBOTS,
+    add_rulebook_options,
     add_world_options,
     console,
     err_console,
@@ -47,11 +48,12 @@ from executive.loader import build_tree, load_tree
 from executive.report import write_report
 from executive.results import build_result, fell_short, write_json_atomic, write_text_atomic
 from executive.runner import DEFAULT_CONTROL_RATE, DEFAULT_TIME_LIMIT, EXIT_CODES, Outcome, Runner
-from executive.skill import SkillContext
+from executive.skill import SkillContext, acting_skill
 from executive.trace import Tracer, read_trace, timeline_png
 
 DETECTIONS_KEY = "/perception/objects"
 LEFT_ARENA_KEY = "/task/left_arena"
+STRATEGY_KEY = "/task/strategy"
 VIDEO_FPS = 5.0
 
 
@@ -204,6 +206,25 @@ class _Progress:
         self.progress.stop()
 
 
+class _StrategyWatch:
+    """Passes the strategy on the blackboard to the referee whenever the tree writes a new one."""
+
+    def __init__(self, referee: Any) -> None:
+        self.referee = referee
+        self.seen: Any = None
+        self.problem = ""
+
+    def __call__(self, tick: int, t: float) -> None:
+        value = py_trees.blackboard.Blackboard.storage.get(STRATEGY_KEY)
+        if value is None or value == self.seen or self.problem:
+            return
+        self.seen = value
+        try:
+            self.referee.declare_strategy(str(value))
+        except ValueError as exc:
+            self.problem = f"{STRATEGY_KEY}: {exc}"
+
+
 def _chain(*hooks: Callable[[int, float], None] | None) -> Callable[[int, float], None] | None:
     active = [h for h in hooks if h is not None]
     if not active:
@@ -229,6 +250,24 @@ def _left_arena(world: Any) -> bool:
         return exit_pose is not None and math.hypot(pose.x - exit_pose.x, pose.y - exit_pose.y) < 0.6
     except Exception:
         return False
+
+
+def _rulebook(source: Any) -> Any:
+    """The rulebook of a year or file (None: 2018); a bad one is a `TrialInputError`."""
+    from world.rulebook import RulebookError, load_rulebook
+
+    try:
+        return load_rulebook(source)
+    except RulebookError as exc:
+        raise TrialInputError(str(exc)) from exc
+
+
+def _strategy(declared: str | None, world: Any) -> str:
+    """The trial's strategy: the tree's `strategy:`, else (or for `profile`) the robot profile's, else direct."""
+    if declared in ("direct", "tray"):
+        return declared
+    profile = getattr(getattr(world, "robot", None), "profile", None)
+    return str(getattr(profile, "strategy", None) or "direct")
 
 
 def _build_world(world_factory: Callable | None, **kwargs: Any) -> Any:
@@ -262,7 +301,8 @@ def run_trial(
     *,
     faults: str | os.PathLike | None = None,
     control_rate: float | None = None,
-    time_limit: float = DEFAULT_TIME_LIMIT,
+    time_limit: float | None = None,
+    rulebook: int | str | None = None,
     video: bool = False,
     gui: bool = False,
     realtime: bool | None = None,
@@ -280,12 +320,13 @@ def run_trial(
     seed, faults, gui), e.g. with a fake world in tests; `load_project_skills=False` skips importing the
     `skills` package (the tree's `imports:` and the plugins still load). `report`: write tree.txt, timeline.png
     and report.html (True), not (False), or only for a trial that fell short ("failed", `results.fell_short`).
+    `rulebook` is a year or a rulebook file (None: the scenario's `rulebook:`, else 2018); `time_limit` None
+    takes the rulebook's. A major collision stops the trial (status `stopped`), as the referees do.
     """
     if robot not in ROBOTS and world_factory is None:
         raise TrialInputError(f"unknown robot {robot!r}: choose one of {', '.join(ROBOTS)}")
-    if time_limit is None:
-        time_limit = DEFAULT_TIME_LIMIT
-    if not time_limit > 0:
+    book = _rulebook(rulebook) if rulebook is not None else None
+    if time_limit is not None and not time_limit > 0:
         raise TrialInputError(f"time limit {time_limit}: give a positive number of seconds")
     if report not in (True, False, "failed"):
         raise TrialInputError(f"report={report!r}: give True, False or 'failed'")
@@ -324,7 +365,7 @@ def run_trial(
     }
     extra: dict[str, Any] = {
         "control_rate_hz": rate,
-        "time_limit_s": float(time_limit),
+        "time_limit_s": float(time_limit or (book.time_limit if book is not None else DEFAULT_TIME_LIMIT)),
         "faults_file": str(faults) if faults is not None else None,
         "warnings": list(problems),
     }
@@ -343,6 +384,17 @@ def run_trial(
             faults=str(faults) if faults is not None else None,
             gui=gui,
         )
+        if book is None:
+            book = _rulebook(getattr(getattr(world, "scenario", None), "rulebook", None))
+        limit = float(time_limit or book.time_limit)
+        extra.update(time_limit_s=limit, rulebook=book.year)
+        strategy = _strategy(spec.strategy, world)
+        py_trees.blackboard.Blackboard.storage[STRATEGY_KEY] = strategy
+        referee_live = getattr(world, "referee", None)
+        if referee_live is not None:
+            referee_live.declare_strategy(strategy)
+        if hasattr(world.body, "acting"):
+            world.body.acting = acting_skill  # the referee learns which skill let go of an object
         clock = SimClock(start=float(getattr(world, "time", 0.0) or 0.0))
         artifacts = ArtifactStore(out / "artifacts", clock=clock)
         import numpy as np
@@ -358,16 +410,18 @@ def run_trial(
         tracer = Tracer(out / files["trace"], meta={"robot": robot, "seed": int(seed), "scenario": base["scenario"]})
         detections = _DetectionLog(world) if hasattr(world, "referee") else None
         vid = _Video(world, out / "video.mp4", rate) if video else None
-        bar = _Progress(float(time_limit), f"{spec.name} on {robot}") if progress and is_tty() else None
-        watchers = [w for w in (detections, vid, bar) if w is not None]
+        bar = _Progress(limit, f"{spec.name} on {robot}") if progress and is_tty() else None
+        declared = _StrategyWatch(referee_live) if referee_live is not None else None
+        watchers = [w for w in (detections, vid, bar, declared) if w is not None]
         runner = Runner(
             built,
             context,
             control_rate=rate,
-            time_limit=float(time_limit),
+            time_limit=limit,
             world_step=world.step,
             tracer=tracer,
             on_tick=_chain(*watchers),
+            stop_when=referee_live.stop_reason if referee_live is not None else None,
             realtime=gui if realtime is None else realtime,
         )
         try:
@@ -394,10 +448,11 @@ def run_trial(
                 files["video"] = path.name
             if vid.problem:
                 extra["warnings"].append(vid.problem)
-        if detections is not None and detections.problem:
-            extra["warnings"].append(detections.problem)
+        for watcher in (detections, declared):
+            if watcher is not None and watcher.problem:
+                extra["warnings"].append(watcher.problem)
         try:
-            referee = world.referee.report(left_arena=_left_arena(world))
+            referee = world.referee.report(left_arena=_left_arena(world), rulebook=book)
         except Exception as exc:
             extra["warnings"].append(f"the referee's report failed: {type(exc).__name__}: {exc}")
         if isinstance(referee, dict) and "faults" in referee:
@@ -529,13 +584,7 @@ def add_parser(subparsers: Any) -> None:
         default=None,
         help=f"ticks per sim second (default: the tree's control_rate, else {DEFAULT_CONTROL_RATE:g})",
     )
-    p.add_argument(
-        "--time-limit",
-        type=float,
-        metavar="S",
-        default=DEFAULT_TIME_LIMIT,
-        help=f"sim-time limit in seconds (default: {DEFAULT_TIME_LIMIT:g}, the rulebook's 10 minutes)",
-    )
+    add_rulebook_options(p)
     p.add_argument("--video", action="store_true", help="record an observer video (video.mp4)")
     p.add_argument("--gui", action="store_true", help="show the pybullet GUI and run in real time")
     p.add_argument("--no-report", action="store_true", help="skip report.html and timeline.png")
@@ -556,6 +605,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             faults=args.faults,
             control_rate=args.control_rate,
             time_limit=args.time_limit,
+            rulebook=args.rulebook,
             video=args.video,
             gui=args.gui,
             progress=True,
@@ -573,10 +623,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         warn(w)
     status = result["status"]
     style = {"success": "bold green", "interrupted": "yellow"}.get(status, "bold red")
-    score = result["score"]
+    score, out = result["score"], result["outcome"]
     console.print(f"[{style}]{status}[/]: {result.get('reason', '')}")
     console.print(
-        f"score {score['total']}/{score['max']}, sim {result['sim_time_s']:.1f} s, "
+        f"{out['placed']} of {out['total']} placed, score {score['total']} of {score['max']} "
+        f"({score.get('rulebook')} sheet, {score.get('strategy') or 'no'} strategy), sim {result['sim_time_s']:.1f} s, "
         f"wall {result['wall_time_s']:.1f} s, {result.get('ticks', 0)} ticks"
     )
     console.print(

@@ -3,6 +3,7 @@
 name: justina
 description: Justina, omnidirectional base, prismatic spine, 7-DOF left arm, RealSense head camera
 urdf: justina.urdf
+strategy: tray             # the tray on top: the only placing region her arm reaches down to from beside the dishwasher
 
 base:
   type: holonomic            # omni base: left/right and front/rear wheel pairs

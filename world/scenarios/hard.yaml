@@ -54,7 +54,7 @@ sensor:
   white_balance_jitter: 0.08
 
 referee:
-  max_drop_height: 0.30
+  max_drop_height: 0.05
   major_collision_force: 40.0
 
 places:

@@ -8,6 +8,7 @@
 name: pgdc2018
 description: RoboCup@Home 2018 P&G Dishwasher Challenge - 3 tableware + 2 cutlery, dishwasher open, racks out
 time_limit: 600                  # s
+rulebook: 2018                   # the score sheet that judges it (world/rulebooks/2018.yaml)
 
 table:
   pose: {x: 1.5, y: 0.0, yaw_deg: 0}   # centre of the top (map frame); yaw 0: the front side faces -x
@@ -68,7 +69,8 @@ referee:
   rest_speed: 0.02               # m/s
   rest_angular_speed: 0.3        # rad/s
   rest_time: 0.3                 # s still before an object counts where it lies
-  max_drop_height: 0.30          # released higher than this above where it lands = dropped, not scored
+  max_drop_height: 0.05          # m: let go higher than this above where it comes to rest = dropped, not scored
+  placing_skills: [place]        # skills whose release counts as placing (a fallback's open_gripper does not)
   major_collision_force: 40.0    # N: arm-table contacts above this are major (the rules stop the run)
   check_every: 8                 # physics steps (240 Hz) between referee checks
 
