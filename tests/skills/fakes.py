@@ -1,4 +1,5 @@
-"""A small fake robot body for the skill tests: motions that finish when told (or after a few ticks), a scripted
+"""A small fake robot body for the skill tests: motions that take a few polls (moving the body a step each time),
+stop where they are when cancelled, fail part of the way when told to (or finish only when told); a scripted
 camera, and injected perception results. Deterministic, no physics."""
 
 from __future__ import annotations
@@ -15,43 +16,70 @@ from skills.perception.objects import PRIORITY, ObjectInfo
 
 
 class FakeMotion:
-    """A motion handle the test controls: it succeeds after `ticks` polls (None: only when told)."""
+    """A motion handle that takes time: each poll of `status` moves the body one step of the way, for `ticks`
+    polls that report RUNNING, and the next one arrives (SUCCEEDED). `ticks=None`: it runs, without moving, until
+    the test calls succeed() or fail(). `cancel()` stops it where it is: the body does not move again. A motion
+    told to fail at poll `fail_at` reports FAILED there, with `fail_message`, the body left part of the way."""
 
-    def __init__(self, kind: str, command: dict, ticks: int | None = 1, on_done=None) -> None:
+    def __init__(
+        self,
+        kind: str,
+        command: dict,
+        ticks: int | None = 1,
+        move=None,
+        fail_at: int | None = None,
+        fail_message: str = "blocked",
+    ) -> None:
         self.kind = kind
         self.command = command
         self._status = MotionStatus.RUNNING
         self._message = ""
-        self._left = ticks
-        self._on_done = on_done
+        self._ticks = ticks
+        self._move = move  # move(fraction): put the body `fraction` of the way from where it started to the goal
+        self._fail_at = fail_at
+        self._fail_message = fail_message
+        self.polls = 0
+        self.fraction = 0.0  # how far it got
         self.cancelled = False
 
     @property
     def status(self) -> MotionStatus:
-        if self._status is MotionStatus.RUNNING and self._left is not None:
-            if self._left <= 0:
+        if self._status is MotionStatus.RUNNING and self._ticks is not None:
+            self.polls += 1
+            if self._fail_at is not None and self.polls >= self._fail_at:
+                self.fail(self._fail_message)
+            elif self.polls > self._ticks:
                 self.succeed()
             else:
-                self._left -= 1
+                self._go(self.polls / (self._ticks + 1))
         return self._status
 
     @property
     def message(self) -> str:
         return self._message
 
+    def _go(self, fraction: float) -> None:
+        self.fraction = fraction
+        if self._move is not None:
+            self._move(fraction)
+
     def succeed(self) -> None:
         if self._status is MotionStatus.RUNNING:
+            self._go(1.0)
             self._status = MotionStatus.SUCCEEDED
-            if self._on_done is not None:
-                self._on_done()
 
     def fail(self, message: str = "blocked") -> None:
-        self._status, self._message = MotionStatus.FAILED, message
+        if self._status is MotionStatus.RUNNING:
+            self._status, self._message = MotionStatus.FAILED, message
 
     def cancel(self) -> None:
         if self._status is MotionStatus.RUNNING:
             self.cancelled = True
             self._status, self._message = MotionStatus.CANCELLED, "cancelled"
+
+
+def _lerp(a: float, b: float, f: float) -> float:
+    return b if f >= 1.0 else a + (b - a) * f
 
 
 class _Part:
@@ -61,43 +89,55 @@ class _Part:
 
 class _Base(_Part):
     def move_to(self, goal: Pose2D) -> FakeMotion:
-        return self.b._motion("base", {"goal": goal}, lambda: setattr(self.b, "pose", goal))
+        return self.b._motion("base", {"goal": goal}, self._drive(goal))
 
     def move_relative(self, dx: float, dy: float, dyaw: float) -> FakeMotion:
         o = self.b.pose
-        c, s = math.cos(o.yaw), math.sin(o.yaw)
-        goal = Pose2D(o.x + c * dx - s * dy, o.y + s * dx + c * dy, o.yaw + dyaw)
-        return self.b._motion("base", {"goal": goal, "relative": (dx, dy, dyaw)}, lambda: setattr(self.b, "pose", goal))
+        x, y = o.transform_point([dx, dy, 0.0])[:2]
+        goal = Pose2D(float(x), float(y), o.yaw + dyaw)
+        return self.b._motion("base", {"goal": goal, "relative": (dx, dy, dyaw)}, self._drive(goal))
+
+    def _drive(self, goal: Pose2D):
+        start = self.b.pose
+        turn = math.remainder(goal.yaw - start.yaw, math.tau)
+
+        def move(f: float) -> None:
+            if f >= 1.0:
+                self.b.pose = goal
+            else:
+                self.b.pose = Pose2D(_lerp(start.x, goal.x, f), _lerp(start.y, goal.y, f), start.yaw + turn * f)
+
+        return move
 
 
 class _Head(_Part):
     def look(self, pan: float, tilt: float) -> FakeMotion:
         prof = self.b.robot.profile.head
         goal = {prof.pan_joint: pan, prof.tilt_joint: tilt}
-        return self.b._motion("head", goal, lambda: self.b.joints.update(goal))
+        return self.b._motion("head", goal, self.b._joint_path([goal]))
 
 
 class _Arm(_Part):
     def follow(self, waypoints, speed_scale: float = 1.0) -> FakeMotion:
         wps = [dict(w) for w in waypoints]
-        last = wps[-1] if wps else {}
-
-        def done() -> None:
-            self.b.joints.update(last)
-            for c in self.b.robot.profile.coupled_joints:
-                if c.leader in last:
-                    self.b.joints[c.joint] = c.multiplier * last[c.leader] + c.offset
-
-        return self.b._motion("arm", {"waypoints": wps, "speed_scale": speed_scale}, done)
+        return self.b._motion("arm", {"waypoints": wps, "speed_scale": speed_scale}, self.b._joint_path(wps))
 
 
 class _Gripper(_Part):
     def open(self, width: float | None = None) -> FakeMotion:
         w = self.b.robot.profile.gripper.max_opening if width is None else width
-        return self.b._motion("gripper", {"open": w}, lambda: setattr(self.b, "width", w))
+        return self.b._motion("gripper", {"open": w}, self._to(w))
 
     def close(self) -> FakeMotion:
-        return self.b._motion("gripper", {"close": True}, lambda: setattr(self.b, "width", self.b.close_to))
+        return self.b._motion("gripper", {"close": True}, self._to(self.b.close_to))
+
+    def _to(self, width: float):
+        start = self.b.width
+
+        def move(f: float) -> None:
+            self.b.width = _lerp(start, width, f)
+
+        return move
 
     def opening(self) -> float:
         return self.b.width
@@ -117,9 +157,10 @@ class _Camera(_Part):
 
 class FakeBody:
     """Implements robots.Body for tests. `motions` lists every command in order; `auto_ticks` sets how many
-    polls a new motion runs before it succeeds (None: never, the test calls succeed())."""
+    polls a new motion runs (moving the body a step each time) before it succeeds (None: never, the test calls
+    succeed()); `fail_next(kind)` makes the next motion of that kind fail part of the way."""
 
-    def __init__(self, robot, clock: SimClock, pose: Pose2D | None = None, auto_ticks: int | None = 1):
+    def __init__(self, robot, clock: SimClock, pose: Pose2D | None = None, auto_ticks: int | None = 3):
         self.robot = robot
         self.clock = clock
         self.pose = pose if pose is not None else Pose2D(0.0, 0.0, 0.0)
@@ -134,10 +175,43 @@ class FakeBody:
         self.base, self.head, self.arm = _Base(self), _Head(self), _Arm(self)
         self.gripper, self.camera = _Gripper(self), _Camera(self)
 
-    def _motion(self, kind: str, command: dict, on_done) -> FakeMotion:
-        m = FakeMotion(kind, command, self.auto_ticks, on_done)
+        self._failures: dict[str, list[tuple[int | None, str]]] = {}
+
+    def fail_next(self, kind: str, message: str = "blocked", at_poll: int | None = None) -> None:
+        """The next motion of `kind` (base, head, arm, gripper) fails at poll `at_poll` (default: half-way)."""
+        self._failures.setdefault(kind, []).append((at_poll, message))
+
+    def _motion(self, kind: str, command: dict, move) -> FakeMotion:
+        fail_at, message = None, "blocked"
+        if self._failures.get(kind):
+            fail_at, message = self._failures[kind].pop(0)
+            if fail_at is None:
+                fail_at = max(1, ((self.auto_ticks or 0) + 1) // 2)
+        m = FakeMotion(kind, command, self.auto_ticks, move, fail_at, message)
         self.motions.append(m)
         return m
+
+    def _joint_path(self, waypoints: list[dict]):
+        """move(fraction) through `waypoints` in turn from the joints as they are now, coupled joints following
+        their leaders by the robot model's own rule."""
+        start = dict(self.joints)
+        points = [start]
+        for w in waypoints:
+            points.append({**points[-1], **{k: float(v) for k, v in w.items()}})
+        names = [n for n in self.robot.joint_names if n in self.joints]
+
+        def move(f: float) -> None:
+            if len(points) == 1:
+                return
+            x = min(max(f, 0.0), 1.0) * (len(points) - 1)
+            i = min(int(x), len(points) - 2)
+            a, b = points[i], points[i + 1]
+            t = x - i
+            q = {n: (b[n] if f >= 1.0 else a[n] + (b[n] - a[n]) * t) for n in a}
+            coupled = self.robot.q_dict(self.robot.q_vector({n: q[n] for n in names}), names)
+            self.joints.update({n: coupled[n] for n in names})
+
+        return move
 
     def of_kind(self, kind: str) -> list[FakeMotion]:
         return [m for m in self.motions if m.kind == kind]
@@ -222,7 +296,7 @@ def make_arena(table_height: float = 0.72) -> ArenaMap:
 def make_context(
     robot,
     pose: Pose2D | None = None,
-    auto_ticks: int | None = 1,
+    auto_ticks: int | None = 3,
     perception: ScriptedPerception | None = None,
     arena: ArenaMap | None = None,
 ) -> SkillContext:
