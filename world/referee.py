@@ -98,7 +98,8 @@ class Track:
     grasped: bool = False
     attempts: int = 0
     rest_region: str | None = None  # the region it rests in, whatever let it go
-    placing: bool = False  # its last release was a placing one that came to rest where it was let go, gently
+    gentle: bool = False  # its last release was by a placing skill, over a region, and fell at most max_drop_height
+    placing: bool = False  # ... and it rests in the region it was let go over
     still_since: float | None = 0.0
     held: bool = False
     rest_low: float | None = None  # z of its lowest point at its last rest
@@ -224,10 +225,10 @@ class Referee:
             height = max(0.0, tr.pending_low - low)
             tr.release = Release(by=rel.by, time=rel.time, height_m=height, region=rel.region)
             tr.pending = None
-            gentle = height <= self.spec.max_drop_height + 1e-9
-            tr.drops += not gentle
-            tr.placing = gentle and rel.by in self.spec.placing_skills and rel.region is not None
-        tr.placing = tr.placing and region is not None and tr.release is not None and region == tr.release.region
+            low_enough = height <= self.spec.max_drop_height + 1e-9
+            tr.drops += not low_enough
+            tr.gentle = low_enough and rel.by in self.spec.placing_skills and rel.region is not None
+        tr.placing = tr.gentle and region is not None and tr.release is not None and region == tr.release.region
         tr.rest_region, tr.rest_low, tr.rest_state = region, low, tr.state
         tr.rest_up = 1.0 - 2.0 * (pose[1][0] ** 2 + pose[1][1] ** 2)  # z of the object's own z axis
 
@@ -481,6 +482,7 @@ class Referee:
             notes=notes,
             strategy=self.strategy,
             max_drop_height=self.spec.max_drop_height,
+            placing_skills=tuple(self.spec.placing_skills),
         )
 
     def _events(self, left_arena: bool) -> tuple[dict[str, int], dict[str, str]]:
@@ -551,7 +553,7 @@ class Referee:
                     "release": tr.release.as_dict() if tr.release is not None else None,
                     "why_not_placed": None
                     if self.placed_in(obj)
-                    else why_not_placed(fact, sheet["strategy"], self.spec.max_drop_height),
+                    else why_not_placed(fact, sheet["strategy"], facts),
                 }
             )
         return {

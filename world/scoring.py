@@ -64,6 +64,7 @@ class TrialFacts:
     notes: dict[str, str] = field(default_factory=dict)
     strategy: str | None = None
     max_drop_height: float = 0.05
+    placing_skills: tuple[str, ...] = ("place",)
 
 
 def score_sheet(book: Rulebook, facts: TrialFacts) -> dict:
@@ -165,17 +166,17 @@ def _placed(it: Item, o: ObjectFacts, facts: TrialFacts) -> tuple[bool, str]:
         return True, f"placed in the {o.placed_in}{how}"
     if o.placed_in is not None:
         return False, f"placed in the {o.placed_in}: this item counts in the {_names(it.regions)}"
-    return False, _not_placed_why(o, facts.max_drop_height)
+    return False, _not_placed_why(o, facts)
 
 
-def why_not_placed(o: ObjectFacts, strategy: str | None, max_drop: float) -> str:
+def why_not_placed(o: ObjectFacts, strategy: str | None, facts: TrialFacts) -> str:
     """Why an object does not count as placed, in a referee's words."""
     if o.placed_in is not None:
         return f"placed in the {o.placed_in}, where the {strategy} strategy does not count a {o.object_class}"
-    return _not_placed_why(o, max_drop)
+    return _not_placed_why(o, facts)
 
 
-def _not_placed_why(o: ObjectFacts, max_drop: float) -> str:
+def _not_placed_why(o: ObjectFacts, facts: TrialFacts) -> str:
     """Why an object that rests somewhere (or nowhere yet) was not placed, from its last release."""
     rel = o.release
     if o.state == "in_gripper":
@@ -186,14 +187,18 @@ def _not_placed_why(o: ObjectFacts, max_drop: float) -> str:
         return f"slipped out of the hand; now {_where(o.state, o.rests_in)}"
     if rel.by == "fault":
         return f"slipped out of the hand (an injected fault); now {_where(o.state, o.rests_in)}"
-    if rel.height_m is not None and rel.height_m > max_drop + 1e-9:
+    if rel.height_m is not None and rel.height_m > facts.max_drop_height + 1e-9:
         landed = f" into the {o.rests_in}" if o.rests_in else f"; now {_where(o.state)}"
         return f"dropped from {rel.height_m:.2f} m{landed}"
-    if o.rests_in is not None and rel.region != o.rests_in:
-        return f"let go outside the {o.rests_in} (over {rel.region or 'no region'}); it came to rest in it"
-    if o.rests_in is not None:
-        return f"let go by {rel.by}, not by a placing skill, into the {o.rests_in}"
-    return f"let go by {rel.by}; now {_where(o.state)}"
+    if rel.by not in facts.placing_skills:
+        return f"let go by {rel.by}, not by a placing skill, {_into(o)}"
+    if rel.region is None:
+        return f"let go by {rel.by} over no scoring region; now {_where(o.state, o.rests_in)}"
+    return f"let go by {rel.by} over the {rel.region}; now {_where(o.state, o.rests_in)}"
+
+
+def _into(o: ObjectFacts) -> str:
+    return f"into the {o.rests_in}" if o.rests_in else f"now {_where(o.state)}"
 
 
 def _where(state: str, region: str | None = None) -> str:
