@@ -84,7 +84,6 @@ def render_report(
 ) -> str:
     """The report page as a string; image paths are made relative to `out_dir`."""
     out = Path(out_dir)
-    status = str(result.get("status", ""))
     score = result.get("score") or {}
     title = result.get("tree_name") or Path(str(result.get("tree", "tree"))).stem
     headline, badge = _headline(result)

@@ -8,9 +8,9 @@ Fields (DESIGN.md): `tree`, `robot`, `scenario`, `seed`, `status` (the tree's), 
 `tree_name`, `ticks`, `reason`, `control_rate_hz`, `time_limit_s`, `rulebook`, `files` and, for an error,
 `error`.
 
-`status` is one of success, failure, timeout, stopped (the referee stopped the robot), interrupted, error. Writing goes to a temporary file in the
-same folder, flushed to disk, then `os.replace`d over the old file: a reader never sees half a file, and an
-earlier result survives any failure before the replace.
+`status` is one of success, failure, timeout, stopped (the referee stopped the robot), interrupted, error.
+Writing goes to a temporary file in the same folder, flushed to disk, then `os.replace`d over the old file: a
+reader never sees half a file, and an earlier result survives any failure before the replace.
 """
 
 from __future__ import annotations

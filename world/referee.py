@@ -551,9 +551,7 @@ class Referee:
                     "rests_in": fact.rests_in,
                     "outcome": self.outcome(obj),
                     "release": tr.release.as_dict() if tr.release is not None else None,
-                    "why_not_placed": None
-                    if self.placed_in(obj)
-                    else why_not_placed(fact, sheet["strategy"], facts),
+                    "why_not_placed": None if self.placed_in(obj) else why_not_placed(fact, sheet["strategy"], facts),
                 }
             )
         return {

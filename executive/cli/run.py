@@ -209,9 +209,9 @@ class _Progress:
 class _StrategyWatch:
     """Passes the strategy on the blackboard to the referee whenever the tree writes a new one."""
 
-    def __init__(self, referee: Any) -> None:
+    def __init__(self, referee: Any, declared: str) -> None:
         self.referee = referee
-        self.seen: Any = None
+        self.seen: Any = declared
         self.problem = ""
 
     def __call__(self, tick: int, t: float) -> None:
@@ -411,7 +411,7 @@ def run_trial(
         detections = _DetectionLog(world) if hasattr(world, "referee") else None
         vid = _Video(world, out / "video.mp4", rate) if video else None
         bar = _Progress(limit, f"{spec.name} on {robot}") if progress and is_tty() else None
-        declared = _StrategyWatch(referee_live) if referee_live is not None else None
+        declared = _StrategyWatch(referee_live, strategy) if referee_live is not None else None
         watchers = [w for w in (detections, vid, bar, declared) if w is not None]
         runner = Runner(
             built,

@@ -161,9 +161,23 @@ class FakeBody:
 
 
 class FakeReferee:
+    """The referee's side of a trial: the score from what the fake world saw, the declared strategy, and a
+    stop after `stop_after` world steps (None: never), as a major collision would stop it."""
+
     def __init__(self, world: FakeWorld) -> None:
         self.world = world
         self.left_arena = None
+        self.rulebook = None
+        self.strategies: list[str] = []
+        self.stop_after: int | None = None
+
+    def declare_strategy(self, strategy: str) -> None:
+        self.strategies.append(strategy)
+
+    def stop_reason(self) -> str | None:
+        if self.stop_after is not None and self.world.steps >= self.stop_after:
+            return f"major collision: test_link hit the table at step {self.stop_after}"
+        return None
 
     def ground_truth(self) -> list[dict]:
         return [
@@ -179,10 +193,10 @@ class FakeReferee:
     GRASP_POINTS = 10
     LEAVE_POINTS = 5
 
-    def report(self, left_arena: bool) -> dict:
+    def report(self, left_arena: bool, rulebook=None) -> dict:
         """The score from what the world saw: the dish counts as grasped once a `t_move` motion ran to its end
         (GRASP_POINTS, once), leaving the arena adds LEAVE_POINTS; a halted motion grasps nothing."""
-        self.left_arena = left_arena
+        self.left_arena, self.rulebook = left_arena, rulebook
         body = self.world.body
         grasped = bool(body.finished)
         items = []

@@ -1,0 +1,114 @@
+"""What a trial owes the referee and the team: the declared strategy, the rulebook's sheet and time limit, a
+stop after a major collision, and the task's outcome beside the tree's status (result.json, report, exit)."""
+
+from __future__ import annotations
+
+import json
+
+import py_trees
+import pytest
+from exec_fakes import FakeWorld
+
+from executive.cli import main
+from executive.cli.run import STRATEGY_KEY, TrialInputError, exit_code_for, run_trial
+from executive.errors import TreeError
+from executive.loader import load_tree
+from executive.results import task_done
+
+TREE = """
+name: referee_contract
+imports: [exec_fakes]
+{strategy}
+root:
+  sequence:
+    children:
+      - t_detect: {{}}
+      - t_move: {{name: drive, duration: 5.0}}
+"""
+
+
+def world_that_stops_after(steps: int | None):
+    """A fake-world factory whose referee stops the trial after `steps` world steps."""
+    made: list[FakeWorld] = []
+
+    def factory(**kw):
+        w = FakeWorld(**kw)
+        w.referee.stop_after = steps
+        made.append(w)
+        return w
+
+    factory.made = made
+    return factory
+
+
+def trial(tree, out, factory=None, **kw):
+    factory = factory or world_that_stops_after(None)
+    return run_trial(tree, "hsr", None, 1, out, world_factory=factory, load_project_skills=False, **kw), factory
+
+
+def test_a_major_collision_stops_the_trial_halts_what_runs_and_the_score_stands(write, tmp_path):
+    tree = write("t.yaml", TREE.format(strategy=""))
+    result, factory = trial(tree, tmp_path / "run", world_that_stops_after(20))
+    world = factory.made[0]
+    assert result["status"] == "stopped" and exit_code_for(result) == 1
+    assert result["reason"] == "major collision: test_link hit the table at step 20"
+    assert world.steps == 20, "no physics after the referee's stop"
+    assert world.body.cancelled == ["drive"] and world.body.finished == []
+    on_disk = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert on_disk["status"] == "stopped" and on_disk["score"]["total"] == 0
+    html = (tmp_path / "run" / "report.html").read_text()
+    assert "b-stopped" in html and "tree STOPPED" in html
+
+
+def test_the_tree_declares_its_strategy_to_the_referee_and_the_blackboard(write, tmp_path):
+    tree = write("t.yaml", TREE.format(strategy="strategy: tray"))
+    _, factory = trial(tree, tmp_path / "run")
+    assert factory.made[0].referee.strategies == ["tray"]
+    assert py_trees.blackboard.Blackboard.storage[STRATEGY_KEY] == "tray"
+
+
+def test_without_a_declaration_the_robot_profile_decides_and_no_profile_means_direct(write, tmp_path):
+    tree = write("t.yaml", TREE.format(strategy="strategy: profile"))
+    _, factory = trial(tree, tmp_path / "run")
+    assert factory.made[0].referee.strategies == ["direct"]  # the fake world has no robot profile
+
+
+def test_a_bad_strategy_is_a_located_tree_error(write):
+    tree = write("t.yaml", TREE.format(strategy="strategy: sideways"))
+    with pytest.raises(TreeError) as exc:
+        load_tree(tree)
+    text = str(exc.value)
+    assert "t.yaml:3:11" in text and "`strategy` is one of direct, tray, profile" in text
+
+
+def test_the_rulebook_sets_the_sheet_and_the_time_limit(write, tmp_path):
+    tree = write("t.yaml", TREE.format(strategy=""))
+    result, factory = trial(tree, tmp_path / "run", rulebook=2026)
+    assert result["time_limit_s"] == 420 and result["rulebook"] == 2026
+    assert factory.made[0].referee.rulebook.year == 2026
+    result, _ = trial(tree, tmp_path / "run2", rulebook=2026, time_limit=30)
+    assert result["time_limit_s"] == 30 and result["status"] == "success"
+
+
+def test_an_unknown_rulebook_is_bad_input_before_anything_is_built(write, tmp_path, capsys):
+    tree = write("t.yaml", TREE.format(strategy=""))
+    factory = world_that_stops_after(None)
+    with pytest.raises(TrialInputError, match="no rulebook for 2017: choose one of 2018"):
+        trial(tree, tmp_path / "run", factory, rulebook=2017)
+    assert factory.made == [] and not (tmp_path / "run" / "result.json").exists()
+    assert main(["run", str(tree), "--rulebook", "2017", "--out", str(tmp_path / "cli")]) == 2
+    assert "no rulebook for 2017" in capsys.readouterr().err
+
+
+def test_the_outcome_says_what_was_placed_and_the_badge_is_green_only_when_all_was(write, tmp_path):
+    tree = write("t.yaml", TREE.format(strategy=""))
+    result, _ = trial(tree, tmp_path / "run")
+    assert result["status"] == "success"
+    assert result["outcome"] == {"placed": 0, "total": 1, "score": result["score"]["total"], "max": 100}
+    assert not task_done(result)
+    html = (tmp_path / "run" / "report.html").read_text()
+    assert (
+        "0 of 1 placed" in html and "tree SUCCESS" in html and "badge b-short" in html and "badge b-success" not in html
+    )
+    placed = {**result, "outcome": {**result["outcome"], "placed": 1}}
+    assert task_done(placed) and not task_done({**placed, "stopped": {"time": 1.0}})
