@@ -1,19 +1,23 @@
 """A scripted pick for the grasp tests: base in front of the table, IK to a pre-grasp, descend, close, lift.
 
-This is what the skills will do, written straight against `SimBody` and `robot.solve_ik`, so the tests check
-that the world lets an honest, well-oriented grasp hold and makes a badly oriented one fail.
+The grasp is the skills' own (`skills.grasping.plan_grasp`), the motions are written straight against `SimBody`
+and `robot.solve_ik`, so the tests check that the world lets the shipped, well-oriented grasp hold and makes a
+badly oriented one fail.
 """
 
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pybullet as p
 
 from robots.body import MotionStatus, Pose2D
+from skills.grasping import GraspGeometry, GraspPlan, plan_grasp
+from skills.kinematics import finger_tip_depth
+from skills.tabletop import to_record
+from tests.skills.fakes import make_info
 from world import tableware
 
 DT = 1.0 / 240.0
@@ -43,38 +47,70 @@ def step(body, clock, n: int = 1) -> None:
         clock.advance(DT)
 
 
-def pad_reach(robot) -> float:
-    """How far the finger pads' collision boxes reach beyond the grasp frame along the approach axis (m)."""
-    root = ET.parse(robot.urdf_path).getroot()
-    approach = np.asarray(robot.profile.grasp_approach_axis, dtype=float)
-    q = robot.named_pose("home")
-    grasp = robot.frame_pose(robot.profile.grasp_frame, q)
-    reach = 0.0
-    for link_name in robot.profile.gripper.finger_pad_links:
-        link = root.find(f"link[@name='{link_name}']")
-        pad = robot.frame_pose(link_name, q)
-        for col in link.findall("collision"):
-            box = col.find("geometry/box")
-            xyz = [float(v) for v in (col.find("origin").get("xyz", "0 0 0")).split()]
-            half = np.array([float(v) for v in box.get("size").split()]) / 2
-            for sx in (-1, 1):
-                for sy in (-1, 1):
-                    for sz in (-1, 1):
-                        corner = pad @ np.array([*(np.array(xyz) + half * (sx, sy, sz)), 1.0])
-                        local = np.linalg.inv(grasp) @ corner
-                        reach = max(reach, float(local[:3] @ approach))
-    return reach
-
-
 @dataclass
-class GraspPlan:
-    """A class-specific grasp in the world frame: the grasp-frame pose, its pre-grasp and lift poses."""
+class GraspPoses:
+    """A grasp as poses of the grasp frame (world): the grasp, its pre-grasp and the lift, and the opening."""
 
     grasp: np.ndarray
     pregrasp: np.ndarray
     lift: np.ndarray
     width: float
+    plan: GraspPlan | None = None
     notes: dict = field(default_factory=dict)
+
+
+def seen_record(world, obj) -> dict:
+    """The map-frame record perception would give of `obj` when it sees it whole: the class, centroid (centre
+    of mass), centre and size of its box, height above the table, principal axis (its yaw). From the ground
+    truth: these tests judge the grasp, not the perception."""
+    pos, orn = p.getBasePositionAndOrientation(obj.body_id, physicsClientId=world.client)
+    lo, hi = (np.asarray(v) for v in p.getAABB(obj.body_id, physicsClientId=world.client))
+    rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
+    cls = tableware.model(obj.kind).object_class
+    size = hi - lo
+    info = make_info(cls, obj.colour, pos, size=tuple(size), axis=(math.cos(yaw), math.sin(yaw)))
+    info = replace(info, center_point=(lo + hi) / 2.0, height=float(hi[2] - world.arena.table_height))
+    return to_record(info, Pose2D(0.0, 0.0, 0.0))
+
+
+def shipped_grasps(robot, record: dict, base_guess: Pose2D, table_height: float, *, bad: str | None = None):
+    """The grasp the skills plan (`skills.grasping.plan_grasp`, default geometry, the robot's finger-tip depth)
+    for a robot standing at `base_guess`, as grasp-frame poses: with the plan's pre-grasp distance and lift, then
+    with the shorter ones `skills.reaching` falls back to (0.10 and 0.06 m), as a list to try in turn.
+
+    `bad` spoils it on purpose: "long_axis" (cutlery: the fingers close along its length, so the pads land on
+    the handle) or "air" (the grasp point 0.15 m beside the object).
+    """
+    geo = GraspGeometry()
+    g = robot.profile.gripper
+    plan = plan_grasp(
+        record, base_guess, table_height, geo, tip_depth=finger_tip_depth(robot), max_opening=g.max_opening
+    )
+    out = []
+    for d in (plan.pregrasp_distance, 0.1, 0.06):
+        if d <= plan.pregrasp_distance + 1e-9 and d >= geo.min_pregrasp_distance - 1e-9:
+            short = replace(plan, pregrasp_distance=d, lift_height=min(plan.lift_height, max(d, 0.1)))
+            if not any(o.plan.pregrasp_distance == d for o in out):
+                out.append(_poses(robot, record, short, bad))
+    return out
+
+
+def _poses(robot, record: dict, plan: GraspPlan, bad: str | None) -> GraspPoses:
+    g = robot.profile.gripper
+    closing, position = plan.closing, plan.position
+    if bad == "long_axis":
+        closing = np.array([*record["axis"], 0.0])
+    elif bad == "air":
+        position = position + 0.15 * np.cross([0.0, 0.0, 1.0], plan.approach)
+    elif bad is not None:
+        raise ValueError(bad)
+    grasp = _pose(position, plan.approach, closing, robot)
+    pre = grasp.copy()
+    pre[:3, 3] = position - plan.pregrasp_distance * plan.approach
+    lift = grasp.copy()
+    lift[2, 3] += plan.lift_height
+    return GraspPoses(grasp, pre, lift, float(plan.opening or g.max_opening), plan)
 
 
 def _pose(position, approach, closing, robot) -> np.ndarray:
@@ -84,89 +120,33 @@ def _pose(position, approach, closing, robot) -> np.ndarray:
     return t
 
 
-def plan_grasp(
-    robot, kind: str, origin, yaw: float, table_height: float, toward_robot, *, bad: str | None = None
-) -> GraspPlan:
-    """The grasp of a `world.tableware` object of `kind` whose footprint centre is at `origin` (world).
-
-    `toward_robot` is the horizontal direction from the object to the robot.
-    plate / bowl (dish, bowl): pinch the near rim from above, fingers closing radially, pad tips 12 mm below
-    the rim; knife / fork / spoon (cutlery): from above at the handle, fingers closing across it, pad tips
-    2 mm above the table; glass / cup (glass): from the side at 60 % of its height, fingers closing
-    horizontally.
-    `bad`: "long_axis" (cutlery: the fingers close along its length, so the pads land on the handle) or "air"
-    (closing 0.15 m beside the object).
-    """
-    model = tableware.model(kind)
-    reach = pad_reach(robot)
-    g = robot.profile.gripper
-    u = np.array([toward_robot[0], toward_robot[1], 0.0])
-    u /= np.linalg.norm(u)
-    down = np.array([0.0, 0.0, -1.0])
-    o = np.asarray(origin, dtype=float)
-    axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
-    if model.object_class in ("dish", "bowl"):
-        r_top = float(np.max(np.linalg.norm(model.footprint, axis=1)))
-        wall = 2.0 * model.parts[1].half_extents[0]
-        rim = o + (r_top - 1.5 * wall) * u
-        tip = max(table_height + model.height - 0.012, table_height + 0.006)
-        pos = np.array([rim[0], rim[1], tip + reach])
-        approach, closing = down, u
-        width = min(g.max_opening, 0.06)
-    elif model.object_class == "cutlery":
-        handle = model.parts[-1]
-        c, s = math.cos(yaw), math.sin(yaw)
-        hx, hy = handle.position[0], handle.position[1]
-        point = o + np.array([c * hx - s * hy, s * hx + c * hy, 0.0])
-        across = np.cross([0.0, 0.0, 1.0], axis)
-        pos = np.array([point[0], point[1], table_height + reach + 0.002])
-        approach, closing = down, (axis if bad == "long_axis" else across)
-        # Badly oriented ("long_axis"): the pads, 6 cm apart along the handle, come down on top of it.
-        width = min(g.max_opening, 0.06)
-    elif model.object_class == "glass":
-        radius = model.parts[0].radius
-        pos = np.array([o[0], o[1], table_height + 0.6 * model.height])
-        approach = -u
-        closing = np.cross([0.0, 0.0, 1.0], approach)
-        width = min(g.max_opening, 2 * radius + 0.035)
-    else:
-        raise ValueError(kind)
-    if bad == "air":
-        pos = pos + 0.15 * np.cross([0.0, 0.0, 1.0], u)
-    grasp = _pose(pos, approach, closing, robot)
-    pre = grasp.copy()
-    pre[:3, 3] = pos - 0.10 * np.asarray(approach)
-    if model.object_class != "glass":
-        pre[2, 3] = pos[2] + 0.10
-    lift = grasp.copy()
-    lift[2, 3] += 0.10
-    return GraspPlan(grasp, pre, lift, width, {"reach": reach})
-
-
 def to_base(base: Pose2D, world: np.ndarray) -> np.ndarray:
     """A world-frame pose in the robot's base frame."""
     return np.linalg.inv(base.matrix()) @ world
 
 
-def place_base_for(robot, plan: GraspPlan, base_guess: Pose2D, bounds) -> tuple[Pose2D, dict]:
-    """A base pose (world) from which the grasp, its pre-grasp and the lift are reachable (whole-body IK).
+def place_base_for(robot, plans: list[GraspPoses], base_guess: Pose2D, bounds) -> tuple[GraspPoses, Pose2D, dict]:
+    """The first of `plans` and a base pose (world) from which its grasp, pre-grasp and lift are reachable
+    (whole-body IK), with the arm's grasp joints.
 
     The planar solve is tried on the grasp, then on the pre-grasp; a base from which the arm alone cannot
-    reach the pre-grasp is still accepted for a holonomic base (it approaches by driving).
+    reach the pre-grasp is still accepted for a holonomic base (it approaches by driving) when no plan has one
+    that reaches all three.
     """
     poses = robot.profile.named_poses
     seed = robot.named_pose("pregrasp_high" if "pregrasp_high" in poses else "home")
     fallback = None
-    for target in (plan.grasp, plan.pregrasp):
-        res = robot.solve_ik(target, base="planar", base_seed=base_guess, base_bounds=bounds, seed=seed)
-        if not res.success:
-            continue
-        grasp = arm_solution(robot, res.base, plan.grasp, res.joints)
-        if grasp is None or arm_solution(robot, res.base, plan.lift, grasp) is None:
-            continue
-        if arm_solution(robot, res.base, plan.pregrasp, grasp) is not None:
-            return res.base, grasp
-        fallback = fallback or (res.base, grasp)
+    for plan in plans:
+        for target in (plan.grasp, plan.pregrasp):
+            res = robot.solve_ik(target, base="planar", base_seed=base_guess, base_bounds=bounds, seed=seed)
+            if not res.success:
+                continue
+            grasp = arm_solution(robot, res.base, plan.grasp, res.joints)
+            if grasp is None or arm_solution(robot, res.base, plan.lift, grasp) is None:
+                continue
+            if arm_solution(robot, res.base, plan.pregrasp, grasp) is not None:
+                return plan, res.base, grasp
+            fallback = fallback or (plan, res.base, grasp)
     if fallback is not None and robot.profile.base.type == "holonomic":
         return fallback
     raise AssertionError(f"{robot.name}: no base pose reaches the grasp, pre-grasp and lift")
@@ -189,7 +169,7 @@ def _need(joints: dict | None, robot, what: str) -> dict:
 BACK_OFF = 0.40  # m: the arm is pre-shaped this far back from the grasp base pose, then the base drives in
 
 
-def scripted_pick(body, robot, clock, plan: GraspPlan, base: Pose2D, seed: dict, descend_speed: float = 0.5):
+def scripted_pick(body, robot, clock, plan: GraspPoses, base: Pose2D, seed: dict, descend_speed: float = 0.5):
     """Pre-shape the arm away from the table, drive in, descend, close, lift; returns {stage: (status, msg)}.
 
     The base starts BACK_OFF behind `base` (test set-up, no motion) so the arm moves to its pre-grasp in free

@@ -1,9 +1,10 @@
 """With each robot, a scripted grasp of each class holds, and a badly oriented one does not.
 
 The world is `build_world` on a scenario with explicit object poses (assets/grasp_scenario.yaml): one object per
-case along the table's front. The pick is what a skill does: the base placed in front of the object by
-whole-body IK, the arm moved by IK to a pre-grasp and down to the class-specific grasp pose (plate and bowl:
-the rim from above; knife: from above, fingers across its handle; glass: from the side), close, lift by 0.10 m,
+case along the table's front. The grasp is the skills' own (`skills.grasping.plan_grasp` on the record perception
+would give), the pick what a skill does: the base placed in front of the object by whole-body IK, the arm moved
+by IK to a pre-grasp and down to the class-specific grasp pose (plate and bowl: the rim from above; knife: from
+above, fingers across it; glass: from the side), close, lift by the plan's lift height,
 then drive back and turn away from the table and return. "Holds" means the assisted grasp took the object, it
 rose with the hand and it was still held after the drive. A bad grasp (fingers closing along
 the knife, so the pads land on its handle; or closing in the air beside a glass) must leave it on the table.
@@ -16,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 import pytest
-from simbody_grasping import place_base_for, plan_grasp, run, scripted_pick, step
+from simbody_grasping import place_base_for, run, scripted_pick, seen_record, shipped_grasps, step
 
 from robots.body import MotionStatus, Pose2D
 from world import build_world
@@ -47,15 +48,16 @@ def _pick(world, object_id: str, bad: str | None = None):
     """
     robot, body, arena = world.robot, world.body, world.arena
     obj = world.object_by_id(object_id)
-    origin, yaw = _bottom(world, obj)
+    origin, _ = _bottom(world, obj)
     start_z = origin[2]
-    toward_robot = (-np.cos(arena.table_yaw), -np.sin(arena.table_yaw))
-    plan = plan_grasp(robot, obj.kind, origin, yaw, arena.table_height, toward_robot, bad=bad)
     front = arena.table_center[0] - arena.table_size[0] / 2
+    guess = Pose2D(front - 0.45, origin[1], 0.0)
     radius = robot.profile.base.footprint_radius
     # In front of its object (within 0.15 m sideways), so that the arm never sweeps over a neighbour.
     bounds = ((front - 0.8, front - radius - 0.03), (origin[1] - 0.15, origin[1] + 0.15), (-0.6, 0.6))
-    base, joints = place_base_for(robot, plan, Pose2D(front - 0.45, origin[1], 0.0), bounds)
+    plan, base, joints = place_base_for(
+        robot, shipped_grasps(robot, seen_record(world, obj), guess, arena.table_height, bad=bad), guess, bounds
+    )
     try:
         log = scripted_pick(body, robot, world, plan, base, joints)
         rise = float(_bottom(world, obj)[0][2] - start_z)
