@@ -359,3 +359,16 @@ def test_a_malformed_rulebook_is_an_error_at_its_line_and_column(tmp_path: Path,
     with pytest.raises(RulebookError) as exc:
         load_rulebook(path)
     assert str(path) + where in str(exc.value) and what in str(exc.value)
+
+
+def test_each_years_scenario_names_its_rulebook_and_keeps_its_time():
+    from world.scenario import SCENARIO_DIR, load_scenario
+
+    years = {}
+    for path in sorted(SCENARIO_DIR.glob("*.yaml")):
+        sc = load_scenario(path)
+        book = load_rulebook(sc.rulebook)
+        years[book.year] = sc
+        assert sc.time_limit == book.time_limit, path.name
+    assert set(years) == set(YEARS)
+    assert years[2026].dishwasher.door == "closed" and len(years[2026].objects) == 6
