@@ -1,7 +1,8 @@
 """Classification into glass, dish, bowl and cutlery with the paper's decision structure, and grasp angles.
 
-1. Transparency (the Pumas rule, pumas_and_rulebook §1.2): a glass-sized object with few valid depth pixels
-   is a glass. Used only when the training glasses were separable from everything else on this feature.
+1. Transparency (the Pumas rule, team Justina's 2018 `cubes_segmentation_node.cpp`: a contour of glass area
+   with at most 200 depth points is a glass): a glass-sized object with few valid depth pixels is a glass.
+   Used only when the training glasses were separable from everything else on this feature.
 2. Point split (depth-normalised point count, `point_area`): small -> {cutlery, glass}, large -> {dish, bowl}.
 3. Cutlery against glass: cutlery is low AND elongated (small height, small XY ratio), glass otherwise.
 4. Dish against bowl: the height alone (a dish is flat, a bowl deep).

@@ -1,5 +1,7 @@
 """Determinism: one short trial of the challenge tree gives the same result.json in this process and in a
-worker process, apart from wall times (DESIGN.md; issue 7, item 5)."""
+worker process, apart from wall times. Every timeout runs on the simulated clock and every random draw comes
+from the seed, so a seed's trial is the same wherever it runs, and a worker that ran another trial first leaks
+nothing into the next."""
 
 from __future__ import annotations
 

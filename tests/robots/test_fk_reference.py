@@ -1,5 +1,16 @@
-"""Our URDFs reproduce the reference forward kinematics of kinematics.md (sections 1.6 and 2.9) within 1
-mm."""
+"""Our URDFs reproduce reference forward kinematics of the robots' own descriptions within 1 mm.
+
+The reference values below are facts computed with Pinocchio (base_link frame) on the makers' descriptions, not
+on ours:
+
+- HSR-B: Toyota's `hsr-project/hsrb_description`, `robots/hsrb4s.urdf` at commit 90d003ff (master, 2023-12-18);
+  the torso is not mimicked there (torso_lift_joint stays 0 unless given). At q = 0 hand_palm_link has rpy
+  (0, 0, pi) and head_rgbd_sensor_link rpy (-pi/2, 0, -pi/2).
+- Justina: the team's `RobotJustina/Juskeshino` justina_description xacros (justina.xacro and
+  justina_left_arm.xacro @8fa58ab1, justina_head.xacro @a7d247e3), with the torso and omni base of
+  `mnegretev/Mobile-Robots-2024-2` @7b731b1, expanded. PREPARE_GRIP is the left-arm pose of the team's pick
+  scripts; its grip-centre rpy is (2.792, -1.107, -2.955).
+"""
 
 import math
 

@@ -52,11 +52,35 @@ def test_egl_and_tinyrenderer_give_the_same_images(monkeypatch):
             out[renderer] = (w.egl, *w.sensor.render(TABLE_VIEW, VGA, NEAR, FAR))
         finally:
             w.close()
-    if not out["auto"][0]:
-        pytest.skip("the EGL renderer plugin does not load here")
     assert not out["tiny"][0]
-    (_, rgb_e, d_e), (_, rgb_t, d_t) = out["auto"], out["tiny"]
+    (egl, rgb_e, d_e), (_, rgb_t, d_t) = out["auto"], out["tiny"]
+    if not egl:
+        # the EGL plugin does not load here: "auto" must have fallen back to TinyRenderer, whose images are the
+        # forced TinyRenderer's to the bit
+        np.testing.assert_array_equal(rgb_e, rgb_t)
+        np.testing.assert_array_equal(np.nan_to_num(d_e, nan=-1.0), np.nan_to_num(d_t, nan=-1.0))
     assert np.abs(rgb_e.astype(int) - rgb_t).mean() < 3.0
     both = np.isfinite(d_e) & np.isfinite(d_t)
     assert both.mean() > 0.95
     assert np.median(np.abs(d_e[both] - d_t[both])) < 0.002
+
+
+def test_a_world_whose_egl_plugin_does_not_load_renders_with_tinyrenderer(monkeypatch):
+    import pybullet as p
+
+    import world.build as build
+
+    monkeypatch.setenv("DISHWASHER_RENDERER", "auto")
+    monkeypatch.setattr(build, "load_egl", lambda client: False)  # as on a machine without EGL
+    w = build_world(robot=None, seed=2, scenario=_scenario("none"))
+    try:
+        assert not w.egl and w.sensor.renderer == p.ER_TINY_RENDERER
+        rgb, depth = w.sensor.render(TABLE_VIEW, QVGA, NEAR, FAR)
+    finally:
+        w.close()
+    assert rgb.shape == (240, 320, 3) and rgb.std() > 5.0  # a picture, not a blank
+    finite = np.isfinite(depth)
+    assert finite.mean() > 0.9 and 0.5 < float(np.median(depth[finite])) < 3.0  # the table 0.9 m below the camera
+    monkeypatch.setenv("DISHWASHER_RENDERER", "egl")  # insisting on EGL where it does not load is an error
+    with pytest.raises(RuntimeError, match="EGL renderer plugin does not load"):
+        build_world(robot=None, seed=2, scenario=_scenario("none"))
