@@ -6,6 +6,7 @@ description: >
   between robots lives in their profiles.
 imports: [skills]
 control_rate: 10
+strategy: profile  # declared to the referee: direct (racks and basket), tray, or the robot profile's choice
 root:
   sequence:
     name: Dishwasher challenge
