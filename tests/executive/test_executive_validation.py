@@ -23,7 +23,13 @@ def only(text: str, code: str):
 
 
 def ok(text: str):
-    return load_tree_text(textwrap.dedent(text).lstrip("\n"))
+    """The spec of a tree that must load: a TreeError fails the test with every diagnostic."""
+    try:
+        spec = load_tree_text(textwrap.dedent(text).lstrip("\n"))
+    except TreeError as exc:
+        pytest.fail(f"the tree should load, but:\n{exc.format()}")
+    assert build_tree(spec).root is not None
+    return spec
 
 
 def test_yaml_syntax_error_has_its_line():
