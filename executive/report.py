@@ -49,6 +49,50 @@ def _table(rows: list[dict], columns: list[str]) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
+def _not_placed(result: dict, entries: list[Artifact], artifacts_dir: Any, out: Path) -> list[str]:
+    """The section a team reads first after a trial that lost objects: each one not placed, why and when, with
+    the camera frame nearest that moment."""
+    missing = [o for o in result.get("objects", []) if not o.get("placed_in")]
+    if not missing:
+        return []
+    knocked = {e.get("object"): e.get("time") for e in result.get("events", []) if e.get("event") == "knocked off"}
+    parts = ["<h2>Not placed</h2><div class='frames'>"]
+    for o in missing:
+        rel = o.get("release") or {}
+        when = rel.get("time", knocked.get(o.get("id")))
+        frame = _nearest(entries, when) if artifacts_dir is not None else None
+        caption = f"{o.get('id')} ({o.get('class')}): {o.get('why_not_placed') or o.get('outcome')}"
+        if when is not None:
+            caption += f" · at {float(when):.1f} s"
+        if frame is not None:
+            src = _rel(Path(artifacts_dir) / frame.file, out)
+            seen = f" · frame at {frame.sim_time:.1f} s ({frame.tag})" if frame.sim_time is not None else ""
+            parts.append(
+                f"<figure><a href='{_e(src)}'><img src='{_e(src)}' loading='lazy' alt='{_e(o.get('id'))}'></a>"
+                f"<figcaption>{_e(caption + seen)}</figcaption></figure>"
+            )
+        else:
+            parts.append(f"<figure><figcaption>{_e(caption)}</figcaption></figure>")
+    parts.append("</div>")
+    return parts
+
+
+def _nearest(entries: list[Artifact], when: Any) -> Artifact | None:
+    """The saved frame closest in sim time to `when` (None without a time or frames); a picture taken at that
+    moment ("moment") before any other within a second of it."""
+    timed = [a for a in entries if a.sim_time is not None and a.file]
+    if when is None or not timed:
+        return None
+    return min(
+        timed,
+        key=lambda a: (
+            abs(float(a.sim_time) - float(when)) > 1.0,
+            a.tag != "moment",
+            abs(float(a.sim_time) - float(when)),
+        ),
+    )
+
+
 def _headline(result: dict) -> tuple[str, str]:
     """The page's headline ("5 of 7 placed · 210 of 350 · tree SUCCESS") and its badge's colour class: green
     only when every object is placed and the referee did not stop the robot."""
@@ -115,6 +159,8 @@ def render_report(
         parts.append(f"<h2>Error{_e(node)}</h2><pre class='err'>{_e(text)}</pre>")
     if result.get("warnings"):
         parts.append("<h2>Warnings</h2><ul>" + "".join(f"<li>{_e(w)}</li>" for w in result["warnings"]) + "</ul>")
+    entries = artifacts if artifacts is not None else (read_index(artifacts_dir) if artifacts_dir else [])
+    parts.extend(_not_placed(result, entries, artifacts_dir, out))
     parts.append("<h2>Score sheet</h2>")
     if result.get("stopped"):
         stop = result["stopped"]
@@ -150,7 +196,6 @@ def render_report(
                 f"<video controls src='{_e(rel)}' style='max-width:100%'></video>"
             )
     parts.append("<h2>Camera frames</h2>")
-    entries = artifacts if artifacts is not None else (read_index(artifacts_dir) if artifacts_dir else [])
     if entries and artifacts_dir is not None:
         groups: OrderedDict[str, list[Artifact]] = OrderedDict()
         for a in entries:

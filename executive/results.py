@@ -4,9 +4,9 @@ Fields (DESIGN.md): `tree`, `robot`, `scenario`, `seed`, `status` (the tree's), 
 `score`, `max`} (the task's), `sim_time_s`, `wall_time_s`, `score` {`rulebook`, `strategy`, `total`, `max`,
 `items`: [{`item`, `points`, `object`, `counted`, `why`}]}, `objects` [{`id`, `class`, `colour`, `detected_as`,
 `attempts`, `grasped`, `picked`, `placed_in`, `rests_in`, `outcome`, `release` {`by`, `time`, `height_m`,
-`region`}, `why_not_placed`}], `collisions`, `stopped` (the referee's stop, or None), `versions`; plus
-`tree_name`, `ticks`, `reason`, `control_rate_hz`, `time_limit_s`, `rulebook`, `files` and, for an error,
-`error`.
+`region`}, `why_not_placed`}], `collisions`, `events` (what the robot did to objects it did not hold),
+`stopped` (the referee's stop, or None), `versions`; plus `tree_name`, `ticks`, `reason`, `control_rate_hz`,
+`time_limit_s`, `rulebook`, `files` and, for an error, `error`.
 
 `status` is one of success, failure, timeout, stopped (the referee stopped the robot), interrupted, error.
 Writing goes to a temporary file in the same folder, flushed to disk, then `os.replace`d over the old file: a
@@ -120,6 +120,7 @@ def build_result(
         "score": score,
         "objects": objects,
         "collisions": list(report.get("collisions", [])),
+        "events": list(report.get("events", [])),
         "stopped": report.get("stopped"),
         "versions": versions(),
     }

@@ -67,6 +67,17 @@ class Furniture:
         out = [self.floor, self.table, *self.dishwasher.body_ids()]
         return out + ([self.blocker] if self.blocker is not None else [])
 
+    def names(self) -> dict[int, str]:
+        """What each body is, for messages ("the held object 0.010 m from the lower_rack")."""
+        d = self.dishwasher
+        out = {self.floor: "floor", self.table: "table", d.body_id: "dishwasher", d.basket_id: "cutlery basket"}
+        out.update({bid: name for name, bid in d.rack_ids.items()})
+        if d.tray_id is not None:
+            out[d.tray_id] = "tray"
+        if self.blocker is not None:
+            out[self.blocker] = "box left in the rack"
+        return out
+
 
 class World:
     """A built trial world. Skills get `body`, `robot` and `arena`; `referee` is for scoring only."""
@@ -460,5 +471,6 @@ def _add_robot(world: World, robot, start: str | Pose2D | None, rng: np.random.G
         rng,
         world.faults,
         ignore_grasp=[world.furniture.floor],
+        obstacle_names=world.furniture.names(),
     )
     world.sensor.invalidate()

@@ -111,6 +111,8 @@ class Track:
     drops: int = 0
     picked_at: float | None = None
     from_floor: bool = False
+    touched: tuple[float, str, str] | None = None  # (time, robot link, what the tree was doing) of the last touch
+    knocked: str | None = None  # how the robot moved it off the table, without holding it
 
 
 @dataclass
@@ -156,6 +158,8 @@ class Referee:
         self._strategy_locked = False
         self.stop: dict | None = None
         self.reached_table = False
+        self.doing = ""  # what the tree is doing, set by the composition root every tick (for the events)
+        self.events: list[dict] = []  # what the robot did to objects it did not hold
         self.check(0.0)
 
     # -- what the team declares ----------------------------------------------------------------------------
@@ -186,7 +190,12 @@ class Referee:
                 self._let_go(obj, tr, pose, now)
             lin, ang = p.getBaseVelocity(obj.body_id, physicsClientId=client)
             still = math.hypot(*lin) < spec.rest_speed and math.hypot(*ang) < spec.rest_angular_speed
+            before = tr.state
             region, tr.state = self._where(obj, pose)
+            if not still:
+                self._touches(obj, tr, now)
+            if before == "on_table" and tr.state in ("on_floor", "elsewhere") and tr.pending is None:
+                self._knocked_off(obj, tr, now)
             if not still:
                 tr.still_since = None
                 continue
@@ -231,6 +240,26 @@ class Referee:
         tr.placing = tr.gentle and region is not None and tr.release is not None and region == tr.release.region
         tr.rest_region, tr.rest_low, tr.rest_state = region, low, tr.state
         tr.rest_up = 1.0 - 2.0 * (pose[1][0] ** 2 + pose[1][1] ** 2)  # z of the object's own z axis
+
+    def _touches(self, obj: WorldObject, tr: Track, now: float) -> None:
+        """While a loose object moves, remember the robot link touching it (and what the tree was doing)."""
+        w = self.world
+        if w.spawned is None:
+            return
+        contacts = p.getContactPoints(bodyA=w.spawned.body_id, bodyB=obj.body_id, physicsClientId=w.client)
+        if contacts:
+            c = max(contacts, key=lambda c: c[9])
+            tr.touched = (now, self._link_names.get(c[3], str(c[3])), self.doing)
+
+    def _knocked_off(self, obj: WorldObject, tr: Track, now: float) -> None:
+        """It left the table without being let go: by the robot link that last touched it, if one did."""
+        if tr.touched is not None and now - tr.touched[0] <= 2.0:
+            t, link, doing = tr.touched
+            what = f"knocked off the table by the {link} at {t:.1f} s" + (f" while {doing}" if doing else "")
+        else:
+            what = f"fell off the table at {now:.1f} s, untouched by the robot"
+        tr.knocked = what
+        self.events.append({"time": round(now, 3), "object": obj.id, "event": "knocked off", "what": what})
 
     def _released_by(self, obj: WorldObject) -> str:
         """Who opened the hand on `obj`: the last release event of the body's grasp log about it."""
@@ -473,6 +502,8 @@ class Referee:
                     from_floor=tr.from_floor,
                     correct=placed is not None and self._correct(obj, tr),
                     drops=tr.drops,
+                    attempts=tr.attempts,
+                    knocked=tr.knocked,
                 )
             )
         events, notes = self._events(left_arena)
@@ -558,6 +589,7 @@ class Referee:
             "score": sheet,
             "objects": objects,
             "collisions": self.all_collisions(),
+            "events": list(self.events),
             "stopped": self.stop,
             "faults": w.faults.report(),
             "sensor": {"frames": w.sensor.stats.frames, "dropped": w.sensor.stats.dropped},

@@ -52,6 +52,8 @@ class ObjectFacts:
     correct: bool = False
     drops: int = 0
     in_trash: bool = False
+    attempts: int = 0
+    knocked: str | None = None  # how the robot moved it off the table without holding it, when it did
 
 
 @dataclass(frozen=True)
@@ -182,6 +184,11 @@ def _not_placed_why(o: ObjectFacts, facts: TrialFacts) -> str:
     if o.state == "in_gripper":
         return "still in the hand"
     if rel is None:
+        if o.knocked:
+            return f"{o.knocked}; now {_where(o.state, o.rests_in)}"
+        if o.picked_at is None and o.state == "on_table":
+            tries = f"after {o.attempts} attempt{'s' if o.attempts != 1 else ''}" if o.attempts else "never attempted"
+            return f"left on the table ({tries})"
         return "never picked" if o.picked_at is None else f"left {_where(o.state)}"
     if rel.by == "slip":
         return f"slipped out of the hand; now {_where(o.state, o.rests_in)}"

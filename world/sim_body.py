@@ -499,6 +499,7 @@ class SimBody:
         moment 0.5-3 s into the carry, half of the time each, and `slipped(object_id, during)` reports it
         when it happens (a carry slip is dropped when the hand opens or loses the object first).
       ignore_grasp: further bodies that can never be grasped (the floor).
+      obstacle_names: what each obstacle is, for the messages of a blocked motion (else its pybullet id).
       collision_margin: the clearance (m) at which a base motion closing in on an obstacle stops (half of it
         for arm and head links and a held object).
       hold_force: the assisted-grasp constraint's force bound (N) as a friction stand-in. The constraint also
@@ -528,6 +529,7 @@ class SimBody:
         collision_margin: float = 0.02,
         hold_force: float = HOLD_FORCE,
         physics_dt: float = 1.0 / 240.0,
+        obstacle_names: Mapping[int, str] | None = None,
     ) -> None:
         self.client = client
         self.robot = robot
@@ -535,6 +537,7 @@ class SimBody:
         self.sensor = sensor
         self.clock = clock
         self.obstacles = list(obstacles)
+        self.obstacle_names = dict(obstacle_names or {})
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.faults = faults
         self.collision_margin = float(collision_margin)
@@ -958,12 +961,16 @@ class SimBody:
             for c in p.getClosestPoints(self.spawned.body_id, obs, full + look, physicsClientId=self.client):
                 slack = c[8] - (0.5 * full if c[3] in arm else full)
                 if slack < best:
-                    best, what = slack, f"{self.spawned.link_name(c[3])} {max(c[8], 0.0):.3f} m from obstacle {obs}"
+                    best, what = slack, f"{self.spawned.link_name(c[3])} {max(c[8], 0.0):.3f} m from {self._name(obs)}"
             if held is not None:  # the held object moves with the base too
                 for c in p.getClosestPoints(held, obs, 0.5 * full + look, physicsClientId=self.client):
                     if c[8] - 0.5 * full < best:
-                        best, what = c[8] - 0.5 * full, f"the held object {max(c[8], 0.0):.3f} m from obstacle {obs}"
+                        best, what = c[8] - 0.5 * full, f"the held object {max(c[8], 0.0):.3f} m from {self._name(obs)}"
         return best, what
+
+    def _name(self, body: int) -> str:
+        """What an obstacle is (the world's name for it), else its pybullet id."""
+        return f"the {self.obstacle_names[body]}" if body in self.obstacle_names else f"obstacle {body}"
 
     def _base_clearance(self) -> float:
         return self._base_clearance_with()[0]

@@ -54,6 +54,7 @@ from executive.trace import Tracer, read_trace, timeline_png
 DETECTIONS_KEY = "/perception/objects"
 LEFT_ARENA_KEY = "/task/left_arena"
 STRATEGY_KEY = "/task/strategy"
+TARGET_KEY = "/task/target"
 VIDEO_FPS = 5.0
 
 
@@ -223,6 +224,61 @@ class _StrategyWatch:
             self.referee.declare_strategy(str(value))
         except ValueError as exc:
             self.problem = f"{STRATEGY_KEY}: {exc}"
+
+
+class _Doing:
+    """Tells the referee what the tree is doing (the running skills, and the target they are for), so that what
+    happens to an object can be told with its cause: "knocked off the table by the forearm while Reach (reach)
+    for the blue cutlery"."""
+
+    def __init__(self, referee: Any, root: Any) -> None:
+        from executive.runner import preorder
+
+        self.referee = referee
+        self.leaves = [b for b in preorder(root) if not b.children]
+
+    def __call__(self, tick: int, t: float) -> None:
+        running = [b for b in self.leaves if b.status == py_trees.common.Status.RUNNING]
+        doing = ", ".join(f"{b.name} ({getattr(b, 'skill_name', '') or type(b).__name__})" for b in running)
+        target = py_trees.blackboard.Blackboard.storage.get(TARGET_KEY)
+        if doing and isinstance(target, dict) and target.get("class"):
+            doing += f" for the {target.get('colour') or ''} {target['class']}".replace("  ", " ")
+        self.referee.doing = doing
+
+
+class _Moments:
+    """Saves an observer picture when the hand lets an object go (or loses it) and when the robot knocks one off
+    the table, for the report's account of what was not placed."""
+
+    EVENTS = {"released": "let go", "lost": "lost from the hand", "slipped": "slipped (fault)"}
+
+    def __init__(self, world: Any, artifacts: ArtifactStore) -> None:
+        self.world = world
+        self.artifacts = artifacts
+        self.seen_log = 0
+        self.seen_events = 0
+        self.problem = ""
+
+    def __call__(self, tick: int, t: float) -> None:
+        if self.problem:
+            return
+        log = getattr(self.world.body, "grasp_log", [])
+        events = getattr(self.world.referee, "events", [])
+        captions = [
+            f"{self._name(e.get('object'))} {self.EVENTS[e['event']]}" + (f" by {e['by']}" if e.get("by") else "")
+            for e in log[self.seen_log :]
+            if e.get("event") in self.EVENTS
+        ]
+        captions += [f"{e['object']}: {e['what']}" for e in events[self.seen_events :]]
+        self.seen_log, self.seen_events = len(log), len(events)
+        for caption in captions:
+            try:
+                self.artifacts.save_image("moment", self.world.observer_image(480, 360), caption)
+            except Exception as exc:  # watching must never break the run
+                self.problem = f"moment pictures stopped: {type(exc).__name__}: {exc}"
+
+    def _name(self, body_id: Any) -> str:
+        return next((o.id for o in self.world.objects if o.body_id == body_id), "an object")
 
 
 def _chain(*hooks: Callable[[int, float], None] | None) -> Callable[[int, float], None] | None:
@@ -412,7 +468,9 @@ def run_trial(
         vid = _Video(world, out / "video.mp4", rate) if video else None
         bar = _Progress(limit, f"{spec.name} on {robot}") if progress and is_tty() else None
         declared = _StrategyWatch(referee_live, strategy) if referee_live is not None else None
-        watchers = [w for w in (detections, vid, bar, declared) if w is not None]
+        doing = _Doing(referee_live, built.root) if hasattr(referee_live, "doing") else None
+        moments = _Moments(world, artifacts) if report is not False and hasattr(world, "observer_image") else None
+        watchers = [w for w in (detections, vid, bar, declared, doing, moments) if w is not None]
         runner = Runner(
             built,
             context,
@@ -448,7 +506,7 @@ def run_trial(
                 files["video"] = path.name
             if vid.problem:
                 extra["warnings"].append(vid.problem)
-        for watcher in (detections, declared):
+        for watcher in (detections, declared, moments):
             if watcher is not None and watcher.problem:
                 extra["warnings"].append(watcher.problem)
         try:

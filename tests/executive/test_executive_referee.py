@@ -112,3 +112,37 @@ def test_the_outcome_says_what_was_placed_and_the_badge_is_green_only_when_all_w
     )
     placed = {**result, "outcome": {**result["outcome"], "placed": 1}}
     assert task_done(placed) and not task_done({**placed, "stopped": {"time": 1.0}})
+
+
+def test_the_report_tells_each_object_not_placed_why_and_when_with_the_picture_of_that_moment(tmp_path):
+    from executive.artifacts import Artifact
+    from executive.report import render_report
+
+    result = {
+        "status": "success",
+        "outcome": {"placed": 1, "total": 3, "score": 40, "max": 350},
+        "objects": [
+            {"id": "plate", "class": "dish", "placed_in": "lower_rack"},
+            {
+                "id": "glass",
+                "class": "glass",
+                "placed_in": None,
+                "why_not_placed": "dropped from 0.14 m into the lower_rack",
+                "release": {"by": "place", "time": 69.1, "height_m": 0.14, "region": "lower_rack"},
+            },
+            {"id": "fork", "class": "cutlery", "placed_in": None, "why_not_placed": "knocked off the table by x"},
+        ],
+        "events": [{"time": 12.0, "object": "fork", "event": "knocked off", "what": "knocked off the table by x"}],
+    }
+    frames = [
+        Artifact("a.jpg", "perceive_table", "", 68.6, 1),
+        Artifact("b.jpg", "moment", "glass let go by place", 69.1, 2),
+        Artifact("c.jpg", "perceive_table", "", 12.2, 3),
+        Artifact("d.jpg", "moment", "an older moment", 40.0, 4),
+    ]
+    html = render_report(result, tmp_path, artifacts=frames, artifacts_dir=tmp_path / "artifacts")
+    section = html[html.index("<h2>Not placed</h2>") : html.index("<h2>Score sheet</h2>")]
+    assert "plate" not in section
+    assert "glass (glass): dropped from 0.14 m into the lower_rack · at 69.1 s · frame at 69.1 s (moment)" in section
+    assert "artifacts/b.jpg" in section
+    assert "fork (cutlery): knocked off the table by x · at 12.0 s · frame at 12.2 s (perceive_table)" in section

@@ -78,7 +78,9 @@ def test_start_all_on_the_table_nothing_scored(world):
     assert rep["score"]["total"] == 0 and rep["score"]["rulebook"] == 2018
     assert rep["score"]["max"] == 350  # the sheet's every item, those the world cannot offer yet included
     assert all(o["outcome"] == "on_table" and not o["grasped"] and o["attempts"] == 0 for o in rep["objects"])
-    assert all(o["release"] is None and o["why_not_placed"] == "never picked" for o in rep["objects"])
+    assert all(
+        o["release"] is None and o["why_not_placed"] == "left on the table (never attempted)" for o in rep["objects"]
+    )
     why = {i["item"]: i["why"] for i in rep["score"]["items"] if i["object"] is None}
     assert why["Autonomously opening the dishwasher"].startswith("not attempted: the door was open at the start")
     assert why["Cascade Pod in the soap compartment"] == "not attempted: the world has no pod or tab yet"
@@ -274,3 +276,17 @@ def test_a_closed_door_that_stays_closed_is_not_attempted_and_another_years_shee
         assert "tray" in w.arena.placing_regions and "lower_rack" not in w.arena.placing_regions
     finally:
         w.close()
+
+
+def test_an_object_that_leaves_the_table_unheld_is_an_event_and_says_so(world):
+    bowl = obj(world, "bowl")
+    t = world.scenario.table
+    put(world, bowl, (t.pose.x - t.size[0] / 2 - 0.2, t.pose.y, t.height + 0.05))  # just off the front edge
+    world.step(2.0)
+    rep = world.referee.report(left_arena=False)
+    o = object_of(rep, bowl.id)
+    assert o["state"] == "on_floor" and o["release"] is None
+    assert o["why_not_placed"].startswith("fell off the table at ") and o["why_not_placed"].endswith(
+        "untouched by the robot; now on the floor"
+    )
+    assert [e["object"] for e in rep["events"]] == [bowl.id]
