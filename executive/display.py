@@ -164,22 +164,69 @@ def render_rich(root: DisplayNode, details: bool = True) -> Any:
     return out
 
 
+HTML_GLYPH = {"sequence": "→", "selector": "?", "parallel": "‖", "include": "↳"}  # in every common font
+
+
+def _handled(root: DisplayNode) -> set[int]:
+    """ids of the FAILURE nodes below an ancestor that succeeded: a selector's next child, a retry, a
+    `failure_is_success` (a loop's normal end) turned them into success, so they are not the trial's fault."""
+    out: set[int] = set()
+
+    def walk(node: DisplayNode, under_success: bool) -> None:
+        if node.status == "FAILURE" and under_success:
+            out.add(id(node))
+        for c in node.children:
+            walk(c, under_success or node.status == "SUCCESS")
+
+    walk(root, False)
+    return out
+
+
 def render_html(root: DisplayNode, details: bool = True) -> str:
-    """The tree as an HTML `<pre>` block, statuses as coloured spans (classes st-success, ...)."""
-    parts = ['<pre class="tree">']
-    for prefix, node, extra in layout(root, details):
-        cls = f"st-{(node.status or 'none').lower()}"
-        line = html.escape(prefix) + html.escape(_glyph(node)) + " "
-        line += f'<span class="{cls}" title="{html.escape(node.mark)}">{html.escape(_label(node))}</span>'
+    """The tree as HTML: one line a node, statuses as coloured spans (classes st-success, ...); a subtree that
+    wholly succeeded is folded (click to open), a failure that an ancestor absorbed is marked `handled`."""
+    handled = _handled(root)
+    parts = ['<div class="tree">']
+
+    def line(node: DisplayNode, prefix: str, extra: str) -> str:
+        status = "handled" if id(node) in handled else (node.status or "none").lower()
+        cls = f"st-{status}"
+        glyph = (
+            "◇" if node.category == "decorator" else "•" if node.category == "skill" else HTML_GLYPH.get(node.kind, "□")
+        )
+        out = html.escape(prefix) + html.escape(glyph) + " "
+        out += f'<span class="{cls}" title="{html.escape(node.mark)}">{html.escape(_label(node))}</span>'
         if extra:
-            line += f' <span class="detail">({html.escape(extra)})</span>'
+            out += f' <span class="detail">({html.escape(extra)})</span>'
         if node.status:
-            line += f' <span class="{cls}">{STATUS_MARK[node.status]} {node.status.lower()}</span>'
+            word = "failure, handled" if status == "handled" else node.status.lower()
+            out += f' <span class="{cls}">{STATUS_MARK[node.status]} {word}</span>'
         if node.feedback and node.status in ("FAILURE", "RUNNING"):
-            line += f' <span class="fb">— {html.escape(node.feedback)}</span>'
-        parts.append(line)
-    parts.append("</pre>")
-    return "\n".join(parts)
+            out += f' <span class="fb">— {html.escape(node.feedback)}</span>'
+        return out
+
+    def all_succeeded(node: DisplayNode) -> bool:
+        return all(n.status == "SUCCESS" for n in _walk(node))
+
+    def walk(node: DisplayNode, prefix: str, last: bool, top: bool) -> None:
+        branch = "" if top else ("└── " if last else "├── ")
+        extra = "  ".join(x for x in (node.detail if details else "", f"↳ {node.include}" if node.include else "") if x)
+        text = line(node, prefix + branch, extra)
+        child_prefix = prefix + ("" if top else ("    " if last else "│   "))
+        folded = node.children and not top and all_succeeded(node)
+        if folded:
+            n = sum(1 for _ in _walk(node)) - 1
+            parts.append(f"<details><summary>{text} <span class='detail'>[{n} more, all succeeded]</span></summary>")
+        else:
+            parts.append(f"<div>{text}</div>")
+        for i, c in enumerate(node.children):
+            walk(c, child_prefix, i == len(node.children) - 1, False)
+        if folded:
+            parts.append("</details>")
+
+    walk(root, "", True, True)
+    parts.append("</div>")
+    return "".join(parts)  # no text between the lines: the block keeps white space
 
 
 # --- Graphviz ----------------------------------------------------------------------------------------------

@@ -26,10 +26,11 @@ td,th{border:1px solid #ddd;padding:.25rem .6rem;text-align:left;vertical-align:
 .badge{display:inline-block;padding:.15rem .6rem;border-radius:.8rem;color:#fff;font-weight:600}
 .b-success{background:#2e9e4f}.b-failure,.b-error{background:#d64541}.b-timeout{background:#c77c0e}
 .b-interrupted{background:#777}.b-stopped{background:#8e44ad}.b-short{background:#c77c0e}
-pre.tree{background:#fafafa;border:1px solid #e4e4e4;padding:.6rem;overflow-x:auto;font-size:.82rem;
-line-height:1.35}
+div.tree{white-space:pre-wrap;font-family:ui-monospace,Menlo,Consolas,monospace;background:#fafafa;
+border:1px solid #e4e4e4;padding:.6rem;overflow-x:auto;font-size:.82rem;line-height:1.35}
 .st-success{color:#1f7a3b}.st-failure{color:#c0392b;font-weight:600}.st-running{color:#2463b5;font-weight:600}
-.st-invalid,.st-none{color:#555}.detail{color:#888}.fb{color:#a05a00;font-style:italic}
+.st-invalid,.st-none{color:#555}.st-handled{color:#8a6d3b}div.tree summary{cursor:pointer;list-style:none}
+.detail{color:#888}.fb{color:#a05a00;font-style:italic}
 .frames{display:flex;flex-wrap:wrap;gap:.8rem}.frames figure{margin:0;width:360px}
 .frames img{width:100%;border:1px solid #ddd}.frames figcaption{font-size:.8rem;color:#444}
 img.timeline{max-width:100%;border:1px solid #ddd}.muted{color:#777}pre.err{background:#fff4f4;padding:.6rem;

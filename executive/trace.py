@@ -442,12 +442,22 @@ def _font(size: int):
     return ImageFont.load_default(size=size)  # FreeType's scalable default font (a bitmap one without FreeType)
 
 
-def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, title: str | None = None) -> Path:
+def _fit(text: str, font: Any, room: float) -> str:
+    """`text`, cut with an ellipsis where it is wider than `room` pixels in `font`."""
+    if font.getlength(text) <= room:
+        return text
+    while text and font.getlength(text + "…") > room:
+        text = text[:-1]
+    return text + "…"
+
+
+def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int | None = None, title: str | None = None) -> Path:
     """Draw each node's status over sim time (rows parents first, indented by depth) into a PNG.
 
     RUNNING is drawn in full colour; a finish (SUCCESS / FAILURE) as a full-colour block one control period wide
     (at least a pixel), and the status it keeps afterwards (until its parent resets it) faded. Dashed lines mark
-    the halts. Drawn with Pillow: it is written for every trial of an evaluation.
+    the halts. Every ticked node has its row (`max_rows` bounds them); a label longer than half the picture's
+    width is cut with an ellipsis. Drawn with Pillow: it is written for every trial of an evaluation.
     """
     from PIL import Image, ImageDraw
 
@@ -458,9 +468,10 @@ def timeline_png(trace: Trace, path: str | os.PathLike, max_rows: int = 70, titl
         if node["parent"] is not None:
             depth[node["id"]] = depth[node["parent"]] + 1
     ticked = [i for i in range(len(nodes)) if spans[i]]
-    rows = ticked[:max_rows]
+    rows = ticked if max_rows is None else ticked[:max_rows]
     label_font, small, title_font = _font(11), _font(10), _font(13)
-    labels = [(12 * depth[i], nodes[i]["name"][:40]) for i in rows]
+    room = _WIDTH / 2 - 24
+    labels = [(12 * depth[i], _fit(str(nodes[i]["name"]), label_font, room - 12 * depth[i])) for i in rows]
     left = 16 + max((x + label_font.getlength(text) for x, text in labels), default=80.0)
     left = int(min(left, _WIDTH / 2))
     top, right = 34, _WIDTH - 12

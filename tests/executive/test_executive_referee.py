@@ -146,3 +146,33 @@ def test_the_report_tells_each_object_not_placed_why_and_when_with_the_picture_o
     assert "glass (glass): dropped from 0.14 m into the lower_rack · at 69.1 s · frame at 69.1 s (moment)" in section
     assert "artifacts/b.jpg" in section
     assert "fork (cutlery): knocked off the table by x · at 12.0 s · frame at 12.2 s (perceive_table)" in section
+
+
+def test_the_reports_tree_folds_what_succeeded_and_marks_absorbed_failures_as_handled():
+    from executive.display import DisplayNode, render_html
+
+    def node(name, status, *children, category="skill", kind=None):
+        return DisplayNode(name, kind or name, category, status=status, children=list(children))
+
+    loop_end = node("select_target", "FAILURE")
+    done = node("Step back", "SUCCESS", node("move_base", "SUCCESS"), category="decorator", kind="failure_is_success")
+    lost = node("place", "FAILURE")
+    root = node(
+        "Challenge",
+        "FAILURE",
+        node(
+            "Until clear",
+            "SUCCESS",
+            node("Clear one", "FAILURE", done, loop_end, category="composite", kind="sequence"),
+            category="decorator",
+            kind="failure_is_success",
+        ),
+        lost,
+        category="composite",
+        kind="sequence",
+    )
+    html = render_html(root)
+    assert html.count("<details>") == 1 and "[1 more, all succeeded]" in html  # the step back, folded
+    assert 'class="st-handled">✘ failure, handled' in html.split("select_target")[1].split("</div>")[0]
+    assert 'class="st-failure">✘ failure' in html.split(">place<")[1].split("</div>")[0]  # nobody absorbed it
+    assert "⇉" not in html and "⧉" not in html
