@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+import typing
 
 import pytest
 
@@ -389,3 +390,119 @@ def test_subtree_inputs_are_available_standalone_but_must_be_written_by_the_incl
         load_tree(bad)
     (d,) = info.value.diagnostics
     assert d.code == "dataflow" and d.mark.file.endswith("sub.yaml") and d.mark.line == 3
+
+
+# --- the messages and the type rules, exactly ---------------------------------------------------------------
+
+
+def test_a_missing_read_names_the_reader_and_says_why():
+    d = only("root: {t_read: {}}\n", "dataflow")
+    assert (
+        d.message == "skill `t_read` reads `/t/value` (port `inp`), but nothing that can run before it writes that key"
+    )
+    assert d.hint == (
+        "no node in the tree writes it: add one that does earlier, or point the port at another key "
+        "(a subtree file that expects its includer to write the key declares it under `inputs:`)"
+    )
+    # a node that is not a skill is named by its kind
+    d = only("root: {for_each: {source: /items, target: /t/value, child: {t_read: {}}}}\n", "dataflow")
+    assert d.message.startswith("`for_each` reads `/items` (port `source`)")
+
+
+def test_a_missing_read_points_at_the_late_writer_or_a_key_of_nearly_the_same_name():
+    d = only("root: {sequence: {children: [{t_read: {}}, {t_write: {}}]}}\n", "dataflow")
+    assert d.hint == (
+        "`t_write` (bad.yaml:1:45) writes it, but cannot run before this node; move the writer earlier "
+        "(loops such as retry do not count for the first pass)"
+    )
+    d = only("root: {sequence: {children: [{t_write: {}}, {t_read: {inp: /t/valeu}}]}}\n", "dataflow")
+    assert d.hint == "did you mean `/t/value`?"
+
+
+def test_a_type_clash_is_reported_at_the_port_that_disagrees_with_the_writer():
+    # the reader comes first in the file, yet the writer's type is the reference: the clash is the reader's
+    ds = diags("root: {sequence: {children: [{t_list_reader: {}}, {t_write: {}}, {t_read: {}}]}}\n")
+    (d,) = [d for d in ds if d.code == "types"]
+    assert d.mark.column == 31
+    assert d.message == (
+        "`/t/value` is read as `list` by `t_list_reader` (port `inp`), "
+        "but written as `int` by `t_write` (bad.yaml:1:52)"
+    )
+    assert d.hint == "point one of the ports at another key, or make the port types agree"
+    # a compatible reader before the clashing one does not hide it
+    ds = diags("root: {sequence: {children: [{t_write: {}}, {t_read: {}}, {t_list_reader: {}}]}}\n")
+    assert [(d.code, d.mark.column) for d in ds] == [("types", 60)]
+
+
+def test_type_names_in_messages():
+    import typing
+
+    from executive.validation import _type_name
+
+    assert _type_name(int) == "int" and _type_name("ObjectInfo") == "ObjectInfo"
+    assert _type_name(list[int]) == "list[int]"
+    assert _type_name(typing.List[int]) == "List[int]"  # noqa: UP006 - the typing alias, as old code declares it
+    assert _type_name(3) == "3"  # anything without a name: its text
+
+
+class _Base:
+    pass
+
+
+class _Derived(_Base):
+    pass
+
+
+class _Other:
+    pass
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "compatible"),
+    [
+        # anything matches an undeclared type, Any or object
+        (None, int, True),
+        (int, None, True),
+        (None, "ObjectInfo", True),
+        (object, "ObjectInfo", True),
+        (typing.Any, dict, True),
+        # names (forward references) compare by their last part
+        ("ObjectInfo", "skills.perception.objects.ObjectInfo", True),
+        ("skills.perception.objects.ObjectInfo", "ObjectInfo", True),
+        ("x.ObjectInfo", "x.Other", False),
+        ("_Base", _Base, True),
+        # int and float mix; otherwise a subclass either way
+        (int, float, True),
+        (float, int, True),
+        (str, int, False),
+        (int, str, False),
+        (bool, int, True),
+        (int, bool, True),
+        (_Derived, _Base, True),
+        (_Base, _Derived, True),
+        (_Base, _Other, False),
+        # unions: any member
+        (int | None, float, True),
+        (float, int | None, True),
+        (typing.Optional[str], str, True),  # noqa: UP045 - the typing spelling too
+        (str | None, int, False),
+        (dict, list | dict, True),
+        # generics: the origin, then the arguments when both sides give them
+        (list[int], list[float], True),
+        (list[int], list[str], False),
+        (list[int], list, True),
+        (list, list[str], True),
+        (dict, dict, True),
+        (dict[str, int], dict[str, str], False),
+        (tuple[int, ...], tuple[int, int], True),
+        (tuple[int, ...], tuple[str, int], False),
+        (list[int], dict[str, int], False),
+        # what is not a class compares equal or not at all
+        (typing.Literal["a"], typing.Literal["a"], True),
+        (typing.Literal["a"], typing.Literal["b"], False),
+    ],
+)
+def test_types_compatible(a, b, compatible):
+    from executive.validation import types_compatible
+
+    assert types_compatible(a, b) is compatible

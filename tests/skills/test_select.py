@@ -150,3 +150,145 @@ def test_the_skill_listing_shows_defaults_made_by_a_factory():
     assert params["max_failures"]["default"] == 3
     prefs = {p["name"]: p for p in Place.describe()["params"]}["preferences"]
     assert prefs["default"] == DEFAULT_PREFERENCES and not prefs["required"]
+
+
+# --- the score, the filters and the messages, exactly ---------------------------------------------------------
+
+
+def test_target_score_takes_the_class_priority_when_the_record_has_none():
+    rec = {"class": "glass", "centroid": [3.0, 4.0, 0.75]}  # 5 m from the origin
+    assert target_score(rec, (0.0, 0.0), 1.0, 0.0) == 0.4  # PRIORITY["glass"]
+    assert target_score({"class": "cup", "centroid": [3.0, 4.0, 0.7]}, (0.0, 0.0), 1.0, 0.0) == 1.0  # unknown class
+    assert target_score(dict(rec, priority=0.7), (0.0, 0.0), 2.0, 0.5) == 2.0 * 0.7 + 0.5 * 5.0
+    # the product: priority ** priority_weight * distance ** distance_weight
+    assert math.isclose(target_score(rec, (0.0, 0.0), 2.0, 3.0, mode="product"), 0.4**2 * 5.0**3)
+
+
+def test_only_the_classes_asked_for_are_chosen_wherever_they_are_listed():
+    ctx = make_context(load_robot("hsr"), pose=Pose2D(0.25, 0.0, 0.0))
+    objs = [_rec("glass", "blue", 0.8, 0.0), _rec("dish", "red", 1.1, 0.2), _rec("dish", "green", 0.9, 0.0)]
+    status, target = _select(ctx, objs, classes=["dish"])
+    assert status == Status.SUCCESS and target["colour"] == "green"  # the nearer dish; the glass is not a dish
+    status, _ = _select(ctx, objs[:1], classes=["cutlery"])
+    assert status == Status.FAILURE
+
+
+def test_the_chosen_record_carries_its_score_and_the_message_says_why():
+    ctx = make_context(load_robot("hsr"), pose=Pose2D(0.25, 0.0, 0.0))
+    dish = _rec("dish", "red", 1.25, 0.0)  # 1 m away: 1.0 + 1.0
+    s = SelectTarget("select")
+    s.setup(context=ctx)
+    bb_set("/perception/objects", [dish])
+    s.tick_once()
+    target = bb_get("/task/target")
+    assert target["score"] == 2.0 and target["failures"] == 0
+    assert s.feedback_message == "red dish (score 2.00, 0 failure(s) so far)"
+
+
+def test_the_mode_parameter_reaches_the_score():
+    ctx = make_context(load_robot("hsr"), pose=Pose2D(0.0, 0.0, 0.0))
+    # by the sum the farther glass wins (0.4 + 0.8 < 1.0 + 0.3); by the product the nearer dish (0.4 * 0.8 > 0.3)
+    glass, dish = _rec("glass", "blue", 0.8, 0.0), _rec("dish", "red", 0.3, 0.0)
+    _, target = _select(ctx, [glass, dish])
+    assert target["class"] == "glass"
+    _, target = _select(ctx, [glass, dish], mode="product")
+    assert target["class"] == "dish" and math.isclose(target["score"], 1.0 * 0.3)
+
+
+def test_nothing_to_pick_says_whether_the_table_is_empty_or_everything_was_given_up():
+    ctx = make_context(load_robot("hsr"))
+    s = SelectTarget("select")
+    s.setup(context=ctx)
+    s.tick_once()  # no detection on the blackboard at all
+    assert s.status == Status.FAILURE and s.feedback_message == "no object on the table"
+    from skills.tabletop import add_failure
+
+    glass, bowl = _rec("glass", "blue", 0.85, 0.0), _rec("bowl", "green", 0.9, 0.3)
+    for _ in range(3):
+        add_failure(ctx.shared, glass)
+        add_failure(ctx.shared, bowl)
+    status, _ = _select(ctx, [glass, bowl])
+    assert status == Status.FAILURE
+    s = SelectTarget("select", params=SelectTarget.Params(max_failures=3))
+    s.setup(context=ctx)
+    bb_set("/perception/objects", [glass, bowl])
+    s.tick_once()
+    assert s.feedback_message == "nothing left to pick (2 object(s) given up after 3 failures)"
+
+
+def test_the_failure_radius_says_what_counts_as_the_same_object():
+    ctx = make_context(load_robot("hsr"))
+    from skills.tabletop import add_failure
+
+    failed = _rec("glass", "blue", 0.85, 0.0)
+    for _ in range(3):
+        add_failure(ctx.shared, failed)
+    moved = _rec("glass", "blue", 0.85, 0.05)  # 5 cm away
+    status, _ = _select(ctx, [moved])  # within the default 10 cm: the same glass, given up
+    assert status == Status.FAILURE
+    status, target = _select(ctx, [moved], failure_radius=0.03)  # a tighter radius: another glass
+    assert status == Status.SUCCESS and target["failures"] == 0
+
+
+def _update(ctx, old, objects, **params):
+    u = UpdateTarget("update", params=UpdateTarget.Params(**params))
+    u.setup(context=ctx)
+    bb_set("/task/target", old)
+    if objects is not None:
+        bb_set("/perception/objects", objects)
+    u.tick_once()
+    return u
+
+
+def test_update_target_prefers_the_same_class_to_a_nearer_one_of_the_same_colour():
+    ctx = make_context(load_robot("hsr"))
+    old = dict(_rec("bowl", "green", 0.9, 0.1), score=0.7, failures=2)
+    glass = _rec("glass", "green", 0.91, 0.1)  # 1 cm away, another class
+    bowl = _rec("bowl", "green", 0.96, 0.18)  # 10 cm away, the same class
+    u = _update(ctx, old, [glass, bowl])
+    new = bb_get("/task/target")
+    assert u.status == Status.SUCCESS and new["class"] == "bowl" and new["centroid"] == bowl["centroid"]
+    assert new["score"] == 0.7 and new["failures"] == 2  # carried over from the choice
+    assert u.feedback_message == "green bowl re-detected 10.0 cm from before"
+    # only another class of the same colour there: taken (the classifier changed its mind from close up)
+    u = _update(ctx, old, [glass])
+    assert u.status == Status.SUCCESS and bb_get("/task/target")["class"] == "glass"
+    # with same_class false the nearest of the colour wins whatever its class
+    u = _update(ctx, old, [glass, bowl], same_class=False)
+    assert bb_get("/task/target")["class"] == "glass"
+
+
+def test_update_target_without_a_match_fails_or_keeps_the_old_target():
+    ctx = make_context(load_robot("hsr"))
+    old = _rec("bowl", "green", 0.9, 0.1)
+    u = _update(ctx, old, None)  # no newer detection on the blackboard at all
+    assert u.status == Status.FAILURE and u.feedback_message == "the green bowl is not seen near where it was"
+    u = _update(ctx, old, [_rec("bowl", "red", 0.9, 0.1)], keep_if_missing=True)
+    assert u.status == Status.SUCCESS and bb_get("/task/target") == old
+    assert u.feedback_message == "not seen again; keeping the earlier detection"
+    # where the updated target goes is the skill's `updated` port
+    u = UpdateTarget("update", params=UpdateTarget.Params(keep_if_missing=True), keys={"updated": "/task/kept"})
+    u.setup(context=ctx)
+    bb_set("/task/target", old)
+    bb_set("/perception/objects", [])
+    u.tick_once()
+    assert bb_get("/task/kept") == old
+
+
+def test_update_target_keeps_a_whole_record_over_a_cut_or_short_one_and_says_so():
+    ctx = make_context(load_robot("hsr"))
+    old = dict(_rec("cutlery", "blue", 0.9, 0.1), length=1.0)
+    u = _update(ctx, old, [dict(_rec("cutlery", "blue", 0.92, 0.1), truncated=True)])
+    assert bb_get("/task/target") == old
+    assert u.feedback_message == "the blue object is only partly in view; keeping the earlier detection"
+    short = dict(_rec("cutlery", "blue", 0.92, 0.1), length=0.55)
+    u = _update(ctx, old, [short])
+    assert bb_get("/task/target") == old
+    assert (
+        u.feedback_message
+        == "the blue object looks 55 cm long now against 100 cm before; keeping the earlier detection"
+    )
+    # exactly at the ratio it is long enough
+    at_ratio = dict(_rec("cutlery", "blue", 0.92, 0.1), length=0.15)
+    u = _update(ctx, dict(old, length=0.25), [at_ratio])
+    assert bb_get("/task/target")["length"] == 0.15

@@ -175,3 +175,118 @@ def test_a_failed_verification_is_retried_at_most_three_times(succeed_on):
         assert len(closes) == succeed_on
         assert failures_of(ctx.shared, target) == succeed_on - 1
     assert np.isfinite(target["centroid"]).all()
+
+
+# --- the rules at their edges, the held box and the messages, exactly ---------------------------------------
+
+
+def _box_rec(cls, colour, centroid, lo=None, hi=None):
+    rec = {"class": cls, "colour": colour, "centroid": list(centroid)}
+    if lo is not None:
+        rec["box_min"], rec["box_max"] = list(lo), list(hi)
+    return rec
+
+
+BOXED = _box_rec("bowl", "green", (1.0, 0.0, 0.75), lo=(0.875, -0.125, 0.75), hi=(1.125, 0.125, 0.8125))
+
+
+def test_the_distance_rule_includes_its_radius():
+    at = _box_rec("bowl", "green", (1.0625, 0.0, 0.75))  # 6.25 cm, exact in binary
+    assert still_there([at], BOXED, True, 0.0625, False, 0.0) is at
+    assert still_there([at], BOXED, True, 0.0624, False, 0.0) is None
+
+
+def test_the_box_rule_includes_its_faces_and_grows_by_the_margin():
+    for corner in (BOXED["box_min"], BOXED["box_max"]):
+        on = _box_rec("bowl", "green", corner)
+        assert still_there([on], BOXED, False, 0.05, True, 0.0) is on
+    below = _box_rec("bowl", "green", (0.8671875, -0.1328125, 0.75))  # 7.8 mm outside the low corner in x and y
+    above = _box_rec("bowl", "green", (1.1328125, 0.1328125, 0.8125))  # and outside the high one
+    for r in (below, above):
+        assert still_there([r], BOXED, False, 0.05, True, 0.0) is None
+        assert still_there([r], BOXED, False, 0.05, True, 0.01) is r  # within the 1 cm margin
+
+
+def test_the_box_rule_uses_the_whole_box_not_only_the_centroid():
+    # pushed towards the box's low corner: inside the box, below the old centroid in x and y
+    pushed = _box_rec("bowl", "green", (0.9, -0.1, 0.75))
+    assert still_there([pushed], BOXED, False, 0.05, True, 0.0) is pushed
+    # without a box the rule shrinks to the old centroid (grown by the margin)
+    bare = _box_rec("bowl", "green", (1.0, 0.0, 0.75))
+    near = _box_rec("bowl", "green", (1.0078125, -0.0078125, 0.75))
+    assert still_there([near], bare, False, 0.05, True, 0.01) is near
+    assert still_there([near], bare, False, 0.05, True, 0.0) is None
+
+
+def test_other_detections_before_the_one_still_there_do_not_hide_it():
+    other = _box_rec("dish", "green", (1.0, 0.0, 0.75))
+    same = _box_rec("bowl", "green", (1.01, 0.0, 0.75))
+    assert still_there([other, same], BOXED, True, 0.05, False, 0.0) is same
+
+
+def test_the_held_box_is_as_large_as_the_objects_largest_extent_whichever_it_is():
+    robot = load_robot("hsr")
+    ctx = make_context(robot, perception=ScriptedPerception([[]]))
+    v = VerifyGrasp("verify")
+    v.setup(context=ctx)
+    bb_set("/task/grasp", {"object_offset": [0.0, 0.0, 0.05]})
+    q = robot.named_pose("home")
+    for size, height, largest in (
+        ([0.18, 0.02, 0.01], 0.01, 0.18),  # a fork: its length
+        ([0.02, 0.16, 0.01], 0.01, 0.16),  # turned: still its length
+        ([0.07, 0.07, 0.12], 0.12, 0.12),  # a glass: its height
+    ):
+        bb_set("/task/target", dict(OLD, size=size, height=height))
+        _, half = v.held_box(q)
+        assert half.shape == (3,) and np.allclose(half, largest / 2 + HELD_MARGIN)
+    bb_set("/task/target", {k: v_ for k, v_ in OLD.items() if k not in ("size", "height")})
+    _, half = v.held_box(q)
+    assert np.allclose(half, HELD_MARGIN)  # nothing known about it: only the margin
+
+
+class _Store:
+    def __init__(self):
+        self.saved = []
+
+    def save_image(self, tag, rgb, caption=""):
+        self.saved.append((tag, rgb.shape, caption))
+
+
+def test_the_messages_say_what_was_seen_and_the_frame_is_saved_with_them():
+    # gone: SUCCESS
+    status, v, _ = _verify(ScriptedPerception([[]]))
+    assert status == Status.SUCCESS and v.feedback_message == "the green bowl has left the table"
+    # pushed 7 cm inside its box: still there, by the box rule
+    base_xyz = (0.9 - 0.25 + 0.07, 0.1, 0.75)
+    robot = load_robot("hsr")
+    ctx = make_context(
+        robot, perception=ScriptedPerception([[make_info("bowl", "green", base_xyz, size=(0.15, 0.15, 0.065))]])
+    )
+    ctx.artifacts = _Store()
+    v = VerifyGrasp("verify", params=VerifyGrasp.Params(tag="check"))
+    v.setup(context=ctx)
+    bb_set("/task/target", OLD)
+    bb_set("/task/grasp_opening", 0.03)
+    assert tick_until_done(v, ctx) == Status.FAILURE
+    assert v.feedback_message == "the green bowl is still on the table (7.0 cm from where it was)"
+    ((tag, shape, caption),) = ctx.artifacts.saved
+    assert tag == "check" and shape == (48, 64, 3) and caption == f"verify: {v.feedback_message}"
+
+
+def test_each_rule_switch_reaches_the_check():
+    base = (0.9 - 0.25, 0.1, 0.75)
+    near = [[make_info("bowl", "green", (base[0] + 0.03, base[1], base[2]), size=(0.15, 0.15, 0.065))]]
+    # 3 cm away: the distance rule alone catches it
+    status, _, _ = _verify(ScriptedPerception(near), use_box=False)
+    assert status == Status.FAILURE
+    status, _, _ = _verify(ScriptedPerception(near), use_box=False, use_distance=False)
+    assert status == Status.SUCCESS
+    pushed = [[make_info("bowl", "green", (base[0] + 0.07, base[1], base[2]), size=(0.15, 0.15, 0.065))]]
+    # 7 cm away, inside the old box: the box rule alone catches it
+    status, _, _ = _verify(ScriptedPerception(pushed), use_distance=False)
+    assert status == Status.FAILURE
+
+
+def test_fingers_closed_on_nothing_say_how_far_they_closed():
+    status, v, _ = _verify(ScriptedPerception([[]]), opening=0.004)
+    assert status == Status.FAILURE and v.feedback_message == "the fingers closed on nothing (4 mm)"
