@@ -93,6 +93,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--scenario", metavar="FILE", default=None, help="scenario file (default: the embedded one)")
     p.add_argument(
+        "--family",
+        metavar="NAME|FILE",
+        default=None,
+        help="draw one scenario per seed from a scenario family (e.g. everyday; world/scenarios/families/); each "
+        "drawn scenario is written to OUT/scenarios/ so a trial can be run again alone",
+    )
+    p.add_argument(
         "--faults",
         metavar="FILE",
         default=None,
@@ -157,6 +164,8 @@ def _fail(message: str, hint: str = "") -> int:
 
 def _check_inputs(args: argparse.Namespace) -> str | None:
     """A message naming the bad input, or None when the files exist and the numbers make sense."""
+    if args.family is not None and args.scenario is not None:
+        return "--family and --scenario: give one of them (a family draws the scenario of each seed)"
     for what, path in (("tree", args.tree), ("scenario", args.scenario), ("fault file", args.faults)):
         if path is not None and not Path(path).is_file():
             return f"{path}: no such {what}"
@@ -332,15 +341,24 @@ def run(args: argparse.Namespace, trial_fn: Any = None) -> int:
         options["report"] = False if reports == "none" else "failed"
     out = Path(args.out)
     specs = trial_matrix(args.tree, robots, seeds, out, args.scenario, args.faults, options)
+    source = args.scenario
+    if args.family is not None:
+        try:
+            family, source = _family(args.family)
+        except ValueError as exc:  # ScenarioError: a bad family file
+            return _fail(str(exc))
     try:
         backend = make_backend(args.backend, args.workers, args.address, working_dir=args.ray_working_dir)
-        manifest = manifest_for(args.tree, robots, seeds, args.scenario, args.faults, options, tree_files)
+        manifest = manifest_for(args.tree, robots, seeds, source, args.faults, options, tree_files)
         check_manifest(out, manifest, args.force)
-    except (BackendUnavailable, EvaluationError) as exc:
+        if args.family is not None:
+            specs = _family_specs(family, specs, out)
+    except (BackendUnavailable, EvaluationError, ValueError) as exc:  # ValueError: a seed the family cannot fill
         return _fail(str(exc))
     config = {
         "tree": args.tree,
         "scenario": args.scenario,
+        "family": args.family,
         "faults": args.faults,
         "robots": robots,
         "seeds_text": args.seeds,
@@ -370,6 +388,30 @@ def run(args: argparse.Namespace, trial_fn: Any = None) -> int:
         )
         return 130
     return _verdict(summary, args)
+
+
+def _family(name: str) -> tuple[Any, str]:
+    """The family (by name or file) and its file's path, for the manifest."""
+    from world.families import FAMILY_DIR, load_family
+
+    family = load_family(name)
+    return family, str(Path(name) if Path(name).is_file() else FAMILY_DIR / f"{name}.yaml")
+
+
+def _family_specs(family: Any, specs: list[TrialSpec], out: Path) -> list[TrialSpec]:
+    """Each trial with the scenario its seed draws from the family, written to OUT/scenarios/<family>_seed<n>.yaml
+    (the same for every robot)."""
+    import dataclasses
+
+    from executive.results import write_text_atomic
+    from world.families import draw, scenario_yaml
+
+    drawn: dict[int, str] = {}
+    for seed in sorted({s.seed for s in specs}):
+        file = out / "scenarios" / f"{family.name}_seed{seed}.yaml"
+        write_text_atomic(file, scenario_yaml(draw(family, seed)))
+        drawn[seed] = str(file)
+    return [dataclasses.replace(s, scenario=drawn[s.seed]) for s in specs]
 
 
 def _verdict(summary: dict, args: argparse.Namespace) -> int:
