@@ -432,6 +432,11 @@ def test_a_type_clash_is_reported_at_the_port_that_disagrees_with_the_writer():
     # a compatible reader before the clashing one does not hide it
     ds = diags("root: {sequence: {children: [{t_write: {}}, {t_read: {}}, {t_list_reader: {}}]}}\n")
     assert [(d.code, d.mark.column) for d in ds] == [("types", 60)]
+    # nor does an untyped key before it (set_blackboard writes whatever its value is)
+    ds = diags(
+        "root: {sequence: {children: [{set_blackboard: {key: /x, value: 1}}, {t_write: {}}, {t_list_reader: {}}]}}\n"
+    )
+    assert [(d.code, d.mark.column) for d in ds] == [("types", 85)]
 
 
 def test_type_names_in_messages():

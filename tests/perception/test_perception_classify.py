@@ -196,3 +196,120 @@ def test_glass_radius_is_learnt_from_the_glasses_measured_by_their_outline(thres
         for f, c in training_rows(np.random.default_rng(0))
     ]
     assert learn_thresholds(rows).glass_radius == pytest.approx(0.035)
+
+
+# --- the splits, the ranges and the folds at their edges --------------------------------------------------------
+
+
+def test_a_split_at_its_threshold_goes_high_and_a_split_without_spread_is_sure():
+    s = Split(threshold=1.0, low=1.0, high=2.0)  # the low group's median on the threshold: no spread
+    assert not s.is_low(1.0) and s.is_low(0.999)
+    assert s.confidence(0.5) == 1.0
+
+
+def test_learn_split_edge_cases():
+    with pytest.raises(ThresholdError, match="both groups need at least one sample"):
+        learn_split([], [1.0])
+    with pytest.raises(ThresholdError, match="both groups need at least one sample"):
+        learn_split([1.0], [])
+    one = learn_split([1.0], [3.0])  # a sample each: the midpoint
+    assert (one.threshold, one.errors, one.low, one.high) == (2.0, 0, 1.0, 3.0)
+    touching = learn_split([1.0, 2.0], [2.0, 3.0])  # the groups meet: not a clean gap, one error
+    assert touching.threshold == 2.0 and touching.errors == 1
+    same = learn_split([2.0], [2.0])
+    assert same.threshold == 2.0 and same.errors == 1
+    reversed_ = learn_split([2.0], [1.0])
+    assert reversed_.threshold == 1.5 and reversed_.errors == 2
+    # overlapping both ways: the middle of the best cuts, errors counted on both sides
+    both = learn_split([1.0, 6.0], [5.0, 9.0])
+    assert both.threshold == 5.25 and both.errors == 2
+    assert learn_split([1, 2, 3, 4, 10], [5, 6, 7, 8, 9]).threshold == 4.5
+
+
+def test_area_ranges_bounds_and_gaps():
+    th = dataclasses.replace(
+        learn_thresholds(training_rows(np.random.default_rng(0))),
+        area={"glass": (0.006, 0.012), "dish": (0.015, 0.03), "bowl": (0.009, 0.018), "cutlery": (0.001, 0.003)},
+    )
+    assert th.area_bounds() == (0.001 / 2, 0.03 * 2) and th.area_bounds(4.0) == (0.001 / 4, 0.03 * 4)
+    assert th.in_area("dish", 0.015) and th.in_area("dish", 0.03) and not th.in_area("dish", 0.0301)
+    assert th.area_gap("dish", 0.02) == 0.0  # inside: no gap, not a negative one
+    assert th.area_gap("dish", 0.0) == math.inf and th.area_gap("dish", -1.0) == math.inf
+    assert th.area_gap("dish", 0.0075) == pytest.approx(math.log(2.0))
+
+
+def test_learnt_area_ranges_and_splits_come_from_the_right_groups():
+    rows = training_rows(np.random.default_rng(3), n=5)
+    th = learn_thresholds(rows)
+    for cls in ("glass", "dish", "bowl", "cutlery"):
+        a = [f.metric_area for f, c in rows if c == cls]
+        assert th.area[cls] == pytest.approx((min(a) * 0.75, max(a) * 1.25))  # few samples: min and max
+    rows10 = training_rows(np.random.default_rng(4), n=10)
+    th10 = learn_thresholds(rows10)
+    a = np.array([f.metric_area for f, c in rows10 if c == "dish"])
+    assert th10.area["dish"] == pytest.approx((np.percentile(a, 1) * 0.75, np.percentile(a, 99) * 1.25))
+
+    def values(classes, attr):
+        return [getattr(f, attr) for f, c in rows if c in classes]
+
+    small, large = values(("cutlery", "glass"), "point_area"), values(("dish", "bowl"), "point_area")
+    assert max(small) < min(large)
+    assert th.point_area.threshold == pytest.approx(math.sqrt(max(small) * min(large)))  # the geometric midpoint
+    assert th.cutlery_height.low == pytest.approx(np.median(values(("cutlery",), "height")))
+    assert th.cutlery_height.high == pytest.approx(np.median(values(("glass",), "height")))
+    assert th.cutlery_ratio.low == pytest.approx(np.median(values(("cutlery",), "xy_ratio")))
+    assert th.cutlery_ratio.high == pytest.approx(np.median(values(("glass",), "xy_ratio")))
+
+
+def test_threshold_errors_say_what_is_wrong():
+    rows = training_rows(np.random.default_rng(0))
+    with pytest.raises(ThresholdError, match="the classes are glass, dish, bowl, cutlery"):
+        learn_thresholds([*rows, (feat(), "cup")])
+    with pytest.raises(ThresholdError, match="no training objects of class bowl, cutlery: render scenes"):
+        learn_thresholds([r for r in rows if r[1] not in ("bowl", "cutlery")])
+    # dishes as deep as the bowls: the dish/bowl height cannot be learnt
+    flat = [(dataclasses.replace(f, height=0.06) if c == "dish" else f, c) for f, c in rows]
+    flat = [(dataclasses.replace(f, height=0.06) if c == "bowl" else f, c) for f, c in flat]
+    with pytest.raises(ThresholdError, match="dish/bowl height: the training features do not separate"):
+        learn_thresholds(flat)
+    # small and large objects with the same point area: the point split cannot be learnt
+    same = [(dataclasses.replace(f, point_area=0.03), c) for f, c in rows]
+    reversed_medians = r"point split: the training features do not separate the classes \(medians reversed\)"
+    with pytest.raises(ThresholdError, match=reversed_medians):
+        learn_thresholds(same)
+
+
+def test_the_glass_radius_is_half_the_first_extent():
+    rows = [
+        (dataclasses.replace(f, from_silhouette=True, size=np.array([0.07, 0.09, 0.12])) if c == "glass" else f, c)
+        for f, c in training_rows(np.random.default_rng(0))
+    ]
+    assert learn_thresholds(rows).glass_radius == pytest.approx(0.035)
+
+
+def test_confidences_of_a_glass_a_found_dish_and_a_halved_one(thresholds):
+    # round and flat: a glass by its roundness alone, as sure as the ratio says, halved since it is smaller than
+    # the glasses
+    f = feat(**dict(TYPICAL["cutlery"], xy_ratio=0.9))
+    label, conf = classify(f, thresholds)
+    expected = min(thresholds.point_area.confidence(f.point_area), thresholds.cutlery_ratio.confidence(0.9))
+    assert not thresholds.in_area("glass", f.metric_area)
+    assert label == "glass" and conf == pytest.approx(expected / 2)
+    # the dish that lost its depth: half the height's confidence
+    big = feat(metric_area=0.03, depth_fraction=0.1, height=0.02, xy_ratio=0.9)
+    assert classify(big, thresholds)[1] == pytest.approx(0.5 * thresholds.dish_height.confidence(0.02))
+    # outside the class's area range the confidence is halved, whatever it was
+    near = feat(**dict(TYPICAL["dish"], height=thresholds.dish_height.threshold * 0.8))
+    ok = classify(near, thresholds)
+    assert ok[0] == "dish" and ok[1] < 0.9
+    odd = classify(dataclasses.replace(near, metric_area=0.2, point_area=0.2), thresholds)
+    assert odd[0] == "dish" and odd[1] == pytest.approx(ok[1] / 2)
+
+
+@pytest.mark.parametrize(
+    ("axis_deg", "roll_deg"), [(90.0, 90.0), (-90.0, 90.0), (100.0, -80.0), (70.0, 70.0), (-100.0, 80.0)]
+)
+def test_the_cutlery_roll_is_folded_into_the_half_turn_up_to_90_degrees(axis_deg, roll_deg):
+    a = math.radians(axis_deg)
+    roll = grasp_angles("cutlery", feat(principal_axis=np.array([math.cos(a), math.sin(a), 0.0])))[0]
+    assert roll == pytest.approx(math.radians(roll_deg))

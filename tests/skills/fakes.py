@@ -232,6 +232,7 @@ class ScriptedPerception:
 
     script: list[list[ObjectInfo]] = field(default_factory=list)
     calls: int = 0
+    annotated: list[list[ObjectInfo]] = field(default_factory=list)  # what each annotate() call was given
 
     def detect(self, frame) -> list[ObjectInfo]:
         self.calls += 1
@@ -240,6 +241,7 @@ class ScriptedPerception:
         return self.script.pop(0) if len(self.script) > 1 else list(self.script[0])
 
     def annotate(self, frame, objects):
+        self.annotated.append(list(objects))
         return frame.rgb
 
 

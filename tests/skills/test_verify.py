@@ -259,9 +259,9 @@ def test_the_messages_say_what_was_seen_and_the_frame_is_saved_with_them():
     # pushed 7 cm inside its box: still there, by the box rule
     base_xyz = (0.9 - 0.25 + 0.07, 0.1, 0.75)
     robot = load_robot("hsr")
-    ctx = make_context(
-        robot, perception=ScriptedPerception([[make_info("bowl", "green", base_xyz, size=(0.15, 0.15, 0.065))]])
-    )
+    seen = make_info("bowl", "green", base_xyz, size=(0.15, 0.15, 0.065))
+    perception = ScriptedPerception([[seen]])
+    ctx = make_context(robot, perception=perception)
     ctx.artifacts = _Store()
     v = VerifyGrasp("verify", params=VerifyGrasp.Params(tag="check"))
     v.setup(context=ctx)
@@ -271,6 +271,7 @@ def test_the_messages_say_what_was_seen_and_the_frame_is_saved_with_them():
     assert v.feedback_message == "the green bowl is still on the table (7.0 cm from where it was)"
     ((tag, shape, caption),) = ctx.artifacts.saved
     assert tag == "check" and shape == (48, 64, 3) and caption == f"verify: {v.feedback_message}"
+    assert perception.annotated == [[seen]]  # the saved frame shows what was detected
 
 
 def test_each_rule_switch_reaches_the_check():
