@@ -205,12 +205,13 @@ def test_a_split_at_its_threshold_goes_high_and_a_split_without_spread_is_sure()
     s = Split(threshold=1.0, low=1.0, high=2.0)  # the low group's median on the threshold: no spread
     assert not s.is_low(1.0) and s.is_low(0.999)
     assert s.confidence(0.5) == 1.0
+    assert s.confidence(1.0) == 0.5  # at the threshold it is the high side, which has a spread
 
 
 def test_learn_split_edge_cases():
-    with pytest.raises(ThresholdError, match="both groups need at least one sample"):
+    with pytest.raises(ThresholdError, match="^both groups need at least one sample$"):
         learn_split([], [1.0])
-    with pytest.raises(ThresholdError, match="both groups need at least one sample"):
+    with pytest.raises(ThresholdError, match="^both groups need at least one sample$"):
         learn_split([1.0], [])
     one = learn_split([1.0], [3.0])  # a sample each: the midpoint
     assert (one.threshold, one.errors, one.low, one.high) == (2.0, 0, 1.0, 3.0)
@@ -296,8 +297,10 @@ def test_confidences_of_a_glass_a_found_dish_and_a_halved_one(thresholds):
     assert not thresholds.in_area("glass", f.metric_area)
     assert label == "glass" and conf == pytest.approx(expected / 2)
     # the dish that lost its depth: half the height's confidence
-    big = feat(metric_area=0.03, depth_fraction=0.1, height=0.02, xy_ratio=0.9)
-    assert classify(big, thresholds)[1] == pytest.approx(0.5 * thresholds.dish_height.confidence(0.02))
+    h = thresholds.dish_height.threshold * 0.8
+    assert thresholds.dish_height.confidence(h) < 0.9
+    big = feat(metric_area=0.03, depth_fraction=0.1, height=h, xy_ratio=0.9)
+    assert classify(big, thresholds) == ("dish", pytest.approx(0.5 * thresholds.dish_height.confidence(h)))
     # outside the class's area range the confidence is halved, whatever it was
     near = feat(**dict(TYPICAL["dish"], height=thresholds.dish_height.threshold * 0.8))
     ok = classify(near, thresholds)
