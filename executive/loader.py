@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import importlib.util
 import os
 import re
 import sys
@@ -31,7 +32,7 @@ from executive import builtins as _builtins  # noqa: F401  (registers the built-
 from executive import decorators, registry
 from executive.errors import Diagnostic, Mark, TreeError, did_you_mean
 from executive.skill import Port
-from executive.source import Y, describe, parse_yaml, read_source
+from executive.source import Y, describe, file_problem, parse_yaml, read_source
 from executive.spec import KINDS, KeyUse, NodeSpec, TreeSpec
 from executive.validation import check_data_flow, check_port_types
 
@@ -39,6 +40,56 @@ TOP_LEVEL_KEYS = ("name", "description", "imports", "inputs", "root", "control_r
 STRATEGIES = ("direct", "tray", "profile")  # `strategy:`: racks and basket, the tray, or the robot profile's choice
 _KEY_RE = re.compile(r"^/?[A-Za-z0-9_.\-]+(/[A-Za-z0-9_.\-]+)*$")
 _MAX_INCLUDE_DEPTH = 32
+MAX_TREE_NODES = 5_000  # after includes and aliases: a bound on the work of loading, checking and ticking
+_MODULE_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+INSTALLED_PREFIX = "dishwasher:"  # `include: {file: dishwasher:subtrees/pick.yaml}`: a tree installed with the package
+TREES_PACKAGE = "dishwasher_trees"  # the package that holds the installed trees (the checkout's trees/)
+TREE_PATH_ENV = "DISHWASHER_TREE_PATH"  # folders (os.pathsep-separated) that includes may also come from
+NO_LOCAL_IMPORTS_ENV = "DISHWASHER_NO_LOCAL_IMPORTS"  # "1": refuse `imports:` of modules beside the tree
+
+
+def installed_trees() -> Path | None:
+    """The folder of the trees installed with the package (`dishwasher:` in includes), or None."""
+    with contextlib.suppress(ImportError, ValueError, AttributeError):
+        spec = importlib.util.find_spec(TREES_PACKAGE)
+        if spec is not None and spec.submodule_search_locations:
+            return Path(list(spec.submodule_search_locations)[0])
+    checkout = Path(__file__).resolve().parent.parent / "trees"  # a checkout that was not installed again
+    return checkout if (checkout / "dishwasher_challenge.yaml").is_file() else None
+
+
+def tree_search_path(extra: typing.Iterable[str | os.PathLike] = ()) -> tuple[Path, ...]:
+    """The folders includes may come from besides the main tree's folder: `extra`, then $DISHWASHER_TREE_PATH."""
+    env = [p for p in os.environ.get(TREE_PATH_ENV, "").split(os.pathsep) if p.strip()]
+    return tuple(Path(p) for p in [*extra, *env])
+
+
+def local_imports_allowed() -> bool:
+    """Whether `imports:` may load modules beside the tree (not when $DISHWASHER_NO_LOCAL_IMPORTS is 1)."""
+    return os.environ.get(NO_LOCAL_IMPORTS_ENV, "").strip().lower() not in ("1", "true", "yes")
+
+
+def _real(path: str | os.PathLike) -> Path:
+    """The absolute path with symlinks resolved as far as they go (never raises on a loop)."""
+    return Path(os.path.realpath(os.path.abspath(path)))
+
+
+def _within(path: Path, root: Path) -> bool:
+    try:
+        return os.path.commonpath([str(path), str(root)]) == str(root)
+    except ValueError:
+        return False
+
+
+def _path_problem(name: str) -> str:
+    """What is wrong with a file name before the file system is asked ('' when nothing)."""
+    if not name.strip():
+        return "the file name is empty"
+    if "\x00" in name:
+        return "the file name contains a NUL character"
+    if len(name) > 4096 or any(len(part) > 255 for part in name.split("/")):
+        return "the file name is too long"
+    return ""
 
 
 def display_path(path: str | os.PathLike) -> str:
@@ -92,11 +143,20 @@ class _File:
 
 
 class _Loader:
-    def __init__(self) -> None:
+    def __init__(
+        self, search_path: typing.Iterable[str | os.PathLike] | None = None, local_imports: bool | None = None
+    ):
         self.diags: list[Diagnostic] = []
         self.files: dict[Path, _File] = {}
         self.order: list[str] = []
         self.imports: list[str] = []
+        self.local_imports: list[str] = []  # imported from beside a tree file (code that comes with the tree)
+        self.allow_local = local_imports_allowed() if local_imports is None else bool(local_imports)
+        self.search_path = tuple(_real(p) for p in tree_search_path(search_path or ()))
+        installed = installed_trees()
+        self.installed = _real(installed) if installed is not None else None
+        self.roots: list[Path] = []  # includes resolve inside these folders only (set by the main tree)
+        self.node_count = 0
 
     # diagnostics
     def err(self, mark: Mark, message: str, hint: str = "", code: str = "tree") -> None:
@@ -107,7 +167,7 @@ class _Loader:
 
     # files
     def read_file(self, path: Path, display: str) -> _File:
-        path = path.resolve()
+        path = _real(path)
         f = self.files.get(path)
         if f is None:
             text = read_source(str(path), self.diags, display)
@@ -117,14 +177,34 @@ class _Loader:
             self.order.append(display)
         return f
 
+    def set_roots(self, folder: Path) -> None:
+        self.roots = [_real(folder), *self.search_path]
+        if self.installed is not None:
+            self.roots.append(self.installed)
+
     def load_text(self, text: str, display: str, base: Path) -> TreeSpec | None:
         doc = parse_yaml(text, display, self.diags)
-        f = _File((base / "<text>").resolve(), display, doc)
+        f = _File(_real(base) / "<text>", display, doc)
         self.order.append(display)
+        self.set_roots(base)
         return self.tree(f, _Scope(), stack=[])
 
     def load_path(self, path: Path) -> TreeSpec | None:
+        text = str(path)
+        if text.startswith(INSTALLED_PREFIX):
+            if self.installed is None:
+                self.err(Mark(text, 1, 1), "the installed trees are missing", "reinstall: pip install -e .", "file")
+                return None
+            path = self.installed / text[len(INSTALLED_PREFIX) :]
+            if not _within(_real(path), self.installed):
+                self.err(Mark(text, 1, 1), f"`{text}` is not inside the installed trees", code="file")
+                return None
+        problem = _path_problem(str(path))
+        if problem:
+            self.err(Mark(display_path(path)[:300], 1, 1), problem, code="file")
+            return None
         f = self.read_file(path, display_path(path))
+        self.set_roots(f.path.parent)
         return self.tree(f, _Scope(), stack=[])
 
     # documents
@@ -186,6 +266,7 @@ class _Loader:
             description=description,
             files=list(self.order),
             strategy=strategy,
+            local_imports=list(self.local_imports),
         )
 
     def strategy(self, y: Y | None) -> str | None:
@@ -226,26 +307,55 @@ class _Loader:
         items = y.value if y.is_seq else [y]
         for item in items:
             mod = item.value
-            if not isinstance(mod, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*", mod):
+            if not isinstance(mod, str) or len(mod) > 200 or not _MODULE_RE.fullmatch(mod):
                 self.err(
                     item.mark,
                     f"`imports` lists python module names, found {describe(item)}",
                     "for example `imports: [my_team.skills]`",
                 )
                 continue
-            problem = import_skill_module(mod, f.path.parent)
-            if problem:
+            if "__main__" in mod.split("."):
                 self.err(
                     item.mark,
-                    f"cannot import `{mod}`: {problem}",
-                    "install the package (pip install -e .), or put the module beside the tree file",
+                    f"`{mod}` is a program's entry point, not a module of skills",
+                    "list the module that defines the skills",
                     code="import",
                 )
-            elif mod not in self.imports:
+                continue
+            problem, local = import_module_from(mod, f.path.parent, allow_local=self.allow_local)
+            if problem:
+                hint = (
+                    "install the package (pip install -e .), or allow modules beside the tree"
+                    if local
+                    else "install the package (pip install -e .), or put the module beside the tree file"
+                )
+                self.err(item.mark, f"cannot import `{mod}`: {problem}", hint, code="import")
+                continue
+            if not registers_skills(mod):
+                self.err(
+                    item.mark,
+                    f"`{mod}` registers no skills",
+                    "`imports:` lists modules whose import registers skills (`@skill`); importing others only "
+                    "runs their code",
+                    code="import",
+                )
+                continue
+            if mod not in self.imports:
                 self.imports.append(mod)
+            if local and mod not in self.local_imports:
+                self.local_imports.append(mod)
 
     # nodes
     def node(self, y: Y, f: _File, scope: _Scope, stack: list[Path]) -> NodeSpec:
+        self.node_count += 1
+        if self.node_count > MAX_TREE_NODES:
+            if self.node_count == MAX_TREE_NODES + 1:
+                self.err(
+                    y.mark,
+                    f"the tree has more than {MAX_TREE_NODES} nodes once its includes and aliases are expanded",
+                    "the challenge tree has under 100; include a subtree fewer times",
+                )
+            return self._placeholder(y.mark)
         if not y.is_map:
             if isinstance(y.value, str) and (y.value in KINDS or registry.get(y.value)):
                 self.err(
@@ -534,9 +644,12 @@ class _Loader:
             return self._placeholder(kmark, "include")
         file_y = fields["file"]
         rel = opts["file"]
-        target = (f.path.parent / rel).resolve()
         if len(stack) >= _MAX_INCLUDE_DEPTH:
             self.err(kmark, f"includes nested deeper than {_MAX_INCLUDE_DEPTH} files", code="include")
+            return self._placeholder(kmark, "include")
+        target, problem, hint = self.include_target(rel, f)
+        if target is None:
+            self.err(file_y.mark, problem, hint, code="include")
             return self._placeholder(kmark, "include")
         if target in stack:
             chain = " -> ".join(display_path(p) for p in stack[stack.index(target) :] + [target])
@@ -544,18 +657,6 @@ class _Loader:
                 file_y.mark,
                 f"include cycle: {chain}",
                 "a tree cannot include itself, directly or not",
-                code="include",
-            )
-            return self._placeholder(kmark, "include")
-        if not target.is_file():
-            near = _nearby_tree_files(f.path.parent)
-            hint = did_you_mean(rel, near) or (
-                f"files here: {', '.join(near[:8])}" if near else f"no .yaml files in {display_path(f.path.parent)}"
-            )
-            self.err(
-                file_y.mark,
-                f"included file `{rel}` not found (looked in {display_path(target)})",
-                hint,
                 code="include",
             )
             return self._placeholder(kmark, "include")
@@ -605,6 +706,50 @@ class _Loader:
             root.named = True
         root.include = sub.display
         return root
+
+    def include_target(self, rel: str, f: _File) -> tuple[Path | None, str, str]:
+        """(the file an include names, '', '') or (None, what is wrong, a hint).
+
+        `file:` is relative to the including file; `dishwasher:PATH` is a tree installed with the package; a
+        relative name not found beside the including file is looked for in the search path. The file must lie
+        inside the main tree's folder, the installed trees or a folder of the search path.
+        """
+        shown = rel if len(rel) <= 120 else rel[:100] + "…"
+        problem = _path_problem(rel)
+        if problem:
+            return None, f"include `{shown}`: {problem}", "name a tree file, relative to this one"
+        where = "beside the including file"
+        if rel.startswith(INSTALLED_PREFIX):
+            if self.installed is None:
+                return None, "the installed trees are missing", "reinstall the package: pip install -e ."
+            candidates = [self.installed / rel[len(INSTALLED_PREFIX) :]]
+            where = "in the installed trees"
+        elif os.path.isabs(rel):
+            candidates = [Path(rel)]
+        else:
+            candidates = [f.path.parent / rel] + [folder / rel for folder in self.search_path]
+        real = [_real(c) for c in candidates]
+        inside = [r for r in real if any(_within(r, root) for root in self.roots)]
+        if not inside:
+            roots = ", ".join(display_path(r) for r in self.roots[:1])
+            return (
+                None,
+                f"include `{shown}` is outside the tree's folder ({roots}) and the installed trees",
+                "includes resolve inside the main tree's folder, the installed trees (`dishwasher:subtrees/pick.yaml`)"
+                f" and the folders of --tree-path or ${TREE_PATH_ENV}",
+            )
+        for r in inside:
+            if not file_problem(r):
+                return r, "", ""
+        problem = file_problem(inside[0])
+        if problem == "file not found":
+            folder = inside[0].parent if where != "beside the including file" else f.path.parent
+            near = _nearby_tree_files(folder)
+            hint = did_you_mean(rel, near) or (
+                f"files here: {', '.join(near[:8])}" if near else f"no .yaml files in {display_path(folder)}"
+            )
+            return None, f"included file `{shown}` not found (looked in {display_path(inside[0])})", hint
+        return None, f"included file `{shown}`: {problem}", "include a tree file"
 
     def skill_node(self, key: str, cls: Any, body: Y, kmark: Mark, scope: _Scope) -> NodeSpec:
         if body.value is None:
@@ -744,45 +889,100 @@ def _type_text(annotation: Any) -> str:
     return {"int": "an integer", "float": "a number", "bool": "true or false", "str": "a string"}.get(text, text)
 
 
-def _nearby_tree_files(folder: Path) -> list[str]:
+def _nearby_tree_files(folder: Path, max_depth: int = 3, max_entries: int = 2000) -> list[str]:
+    """YAML files up to `max_depth` folders below `folder` (at most 200), looking at `max_entries` entries."""
     out: list[str] = []
+    seen = 0
+    todo = [(folder, 0)]
+    while todo and len(out) < 200 and seen < max_entries:
+        current, depth = todo.pop(0)
+        try:
+            entries = sorted(os.scandir(current), key=lambda e: e.name)
+        except (OSError, ValueError):
+            continue
+        for entry in entries:
+            seen += 1
+            try:
+                if entry.is_dir(follow_symlinks=False):
+                    if depth + 1 < max_depth:
+                        todo.append((Path(entry.path), depth + 1))
+                elif entry.name.endswith((".yaml", ".yml")):
+                    out.append(str(Path(entry.path).relative_to(folder)))
+            except OSError:
+                continue
+    return sorted(out)
+
+
+def registers_skills(module: str) -> bool:
+    """Whether a registered skill's class comes from `module` or one of its submodules."""
+    for name in registry.names():
+        owner = getattr(registry.get(name), "__module__", "") or ""
+        if owner == module or owner.startswith(module + "."):
+            return True
+    return False
+
+
+def _origin_within(spec: Any, folder: Path) -> bool:
+    places = [spec.origin] if getattr(spec, "origin", None) else []
+    places += list(getattr(spec, "submodule_search_locations", None) or [])
+    return any(_within(_real(p), folder) for p in places if p and p not in ("built-in", "frozen"))
+
+
+def _beside(folder: Path, top: str) -> bool:
     try:
-        for p in sorted(folder.rglob("*.y*ml")):
-            if len(out) >= 200:
-                break
-            rel = p.relative_to(folder)
-            if len(rel.parts) <= 3:
-                out.append(str(rel))
-    except OSError:
-        pass
-    return out
+        return (folder / f"{top}.py").is_file() or (folder / top).is_dir()
+    except (OSError, ValueError):
+        return False
 
 
-def import_skill_module(module: str, near: Path | None = None) -> str:
-    """Import `module` so its skills register; '' on success, else what went wrong.
+def import_module_from(module: str, near: Path | None = None, allow_local: bool = True) -> tuple[str, bool]:
+    """Import `module` so its skills register: ('', local) on success, else (what went wrong, local).
 
-    When the module is not found on `sys.path`, the folder `near` (the tree file's folder) is tried too.
+    `local` says the module is (or would be) the one beside the tree file, in the folder `near`: it is tried
+    when no installed module has that name, and refused when `allow_local` is false. Whatever the module
+    prints goes to stderr, never to stdout (where `--json` output goes).
     """
+    top = module.split(".")[0]
+    folder = _real(near) if near is not None else None
     try:
-        registry.import_module(module)
-        return ""
+        spec = importlib.util.find_spec(top)
+    except (ImportError, ValueError, AttributeError):
+        spec = None
+    beside = folder is not None and _beside(folder, top)
+    installed = spec is not None and not (folder is not None and _origin_within(spec, folder))
+    local = beside and not installed
+    if local and not allow_local:
+        return f"it is a module beside the tree ({display_path(folder / top)}), and local imports are off", True
+    if not installed and not local:
+        return "no module of that name is installed", False
+    added = False
+    if local and str(folder) not in sys.path:
+        sys.path.insert(0, str(folder))
+        added = True
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            registry.import_module(module)
+        return "", local
     except ModuleNotFoundError as exc:
-        top = module.split(".")[0]
         if exc.name not in (module, top) and not module.startswith(f"{exc.name}."):
-            return f"it needs `{exc.name}`, which is not installed"
-        if near is None or not (near / f"{top}.py").exists() and not (near / top).is_dir():
-            return "no module of that name is installed"
+            return f"it needs `{exc.name}`, which is not installed", local
+        return "no module of that name is installed", local
     except (Exception, SystemExit) as exc:  # the module's own code failed: report it, never a traceback
-        return f"importing it raised {type(exc).__name__}: {exc}"
-    sys.path.insert(0, str(near))
-    try:
-        importlib.import_module(module)
-        return ""
-    except (Exception, SystemExit) as exc:
-        return f"importing it (from {display_path(near)}) raised {type(exc).__name__}: {exc}"
+        where = f" (from {display_path(folder)})" if local else ""
+        text = str(exc)
+        return (
+            f"importing it{where} raised {type(exc).__name__}: {text if len(text) <= 300 else text[:300] + '…'}",
+            local,
+        )
     finally:
-        with contextlib.suppress(ValueError):
-            sys.path.remove(str(near))
+        if added:
+            with contextlib.suppress(ValueError):
+                sys.path.remove(str(folder))
+
+
+def import_skill_module(module: str, near: Path | None = None, allow_local: bool = True) -> str:
+    """Import `module` so its skills register; '' on success, else what went wrong (see `import_module_from`)."""
+    return import_module_from(module, near, allow_local)[0]
 
 
 def _finish(loader: _Loader, spec: TreeSpec | None) -> TreeSpec:
@@ -807,16 +1007,33 @@ def _dedupe(diags: list[Diagnostic]) -> list[Diagnostic]:
     return out
 
 
-def load_tree(path: str | os.PathLike) -> TreeSpec:
-    """Read, check and resolve a tree file (with includes and imports); `TreeError` lists all faults."""
-    loader = _Loader()
-    p = Path(path)
-    return _finish(loader, loader.load_path(p))
+def load_tree(
+    path: str | os.PathLike,
+    *,
+    search_path: typing.Iterable[str | os.PathLike] | None = None,
+    local_imports: bool | None = None,
+) -> TreeSpec:
+    """Read, check and resolve a tree file (with includes and imports); `TreeError` lists all faults.
+
+    `path` may name an installed tree as `dishwasher:dishwasher_challenge.yaml`. Includes resolve inside the
+    tree's folder, the installed trees and the folders of `search_path` (and of $DISHWASHER_TREE_PATH).
+    `local_imports=False` refuses `imports:` of modules beside the tree (None: unless
+    $DISHWASHER_NO_LOCAL_IMPORTS is 1).
+    """
+    loader = _Loader(search_path, local_imports)
+    return _finish(loader, loader.load_path(Path(path)))
 
 
-def load_tree_text(text: str, file: str = "<text>", base_dir: str | os.PathLike = ".") -> TreeSpec:
-    """As `load_tree`, from a string; includes resolve relative to `base_dir`."""
-    loader = _Loader()
+def load_tree_text(
+    text: str,
+    file: str = "<text>",
+    base_dir: str | os.PathLike = ".",
+    *,
+    search_path: typing.Iterable[str | os.PathLike] | None = None,
+    local_imports: bool | None = None,
+) -> TreeSpec:
+    """As `load_tree`, from a string; includes resolve relative to `base_dir`, inside it."""
+    loader = _Loader(search_path, local_imports)
     return _finish(loader, loader.load_text(text, file, Path(base_dir)))
 
 

@@ -11,6 +11,10 @@ Installed with the package (entry point `pytest11: dishwasher`), so a test file 
 taken from the current directory, else from pytest's root directory. When a test fails, its report lists each
 trial's output directory (result.json, report.html).
 
+A tree's `imports:` run python code. `pytest --dishwasher-no-local-imports` (or `dishwasher_no_local_imports =
+true` in the ini file) refuses modules beside the tree file, as `dishwasher run --no-local-imports` does: only
+installed packages may then bring skills.
+
 To run something else than the simulated trial (a fake in the plugin's own tests, a real robot), override the
 `dishwasher_trial` fixture with a function `fn(spec: executive.evaluate.TrialSpec) -> dict`.
 
@@ -28,6 +32,28 @@ from typing import Any
 import pytest
 
 _TRIALS_KEY = pytest.StashKey[list]()
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """--dishwasher-no-local-imports and its ini twin."""
+    group = parser.getgroup("dishwasher")
+    group.addoption(
+        "--dishwasher-no-local-imports",
+        action="store_true",
+        default=False,
+        help="run_tree: refuse a tree's `imports:` of python modules beside the tree file",
+    )
+    parser.addini(
+        "dishwasher_no_local_imports",
+        "run_tree: refuse a tree's `imports:` of python modules beside the tree file",
+        type="bool",
+        default=False,
+    )
+
+
+def no_local_imports(config: pytest.Config) -> bool:
+    """Whether the session refuses modules beside a tree (the option or the ini value)."""
+    return bool(config.getoption("dishwasher_no_local_imports", False) or config.getini("dishwasher_no_local_imports"))
 
 
 class TrialResult:
@@ -157,6 +183,8 @@ def run_tree(request: pytest.FixtureRequest, tmp_path: Path, dishwasher_trial: C
         out_dir = tmp_path / f"{robot}_seed{seed}_{next(counter)}"
         if time_limit is not None:
             options["time_limit"] = time_limit
+        if no_local_imports(request.config):
+            options.setdefault("local_imports", False)
         spec = TrialSpec(
             tree=str(tree_path),
             robot=robot,

@@ -38,12 +38,40 @@ _EPS = 1e-9
 EXIT_CODES = {"success": 0, "failure": 1, "timeout": 1, "stopped": 1, "error": 1, "interrupted": 130}
 
 
+class Interrupted(KeyboardInterrupt):
+    """A signal that stops the run as Ctrl-C does (SIGTERM, SIGHUP); `signal_name` says which."""
+
+    def __init__(self, signal_name: str = "SIGINT"):
+        super().__init__(signal_name)
+        self.signal_name = signal_name
+
+
+def signal_of(exc: BaseException) -> str:
+    """The name of the signal behind a KeyboardInterrupt (a plain one is Ctrl-C's SIGINT)."""
+    return getattr(exc, "signal_name", "SIGINT")
+
+
+def interrupt_reason(signal_name: str) -> str:
+    """The `reason` of an interrupted run: `interrupted by SIGTERM`, `interrupted by SIGINT (Ctrl-C)`."""
+    return f"interrupted by {signal_name}" + (" (Ctrl-C)" if signal_name == "SIGINT" else "")
+
+
+def interrupt_exit_code(signal_name: str | None) -> int:
+    """128 + the signal's number, as a shell reports a process a signal ended (SIGINT 130, SIGTERM 143)."""
+    import signal as _signal
+
+    try:
+        return 128 + int(_signal.Signals[signal_name or "SIGINT"])
+    except (KeyError, ValueError):
+        return EXIT_CODES["interrupted"]
+
+
 @dataclass
 class Outcome:
     """How a run ended.
 
     `status`: success | failure (the root returned it), timeout (the time limit), stopped (`stop_when` said
-    why, e.g. the referee after a major collision), interrupted (Ctrl-C),
+    why, e.g. the referee after a major collision), interrupted (Ctrl-C, SIGTERM or SIGHUP: `signal`),
     error (a behaviour raised; `error` holds the traceback, `error_node` its name). `final_statuses` are the
     statuses of all nodes (parents first) just before any halt, i.e. what was running when the run stopped.
     """
@@ -58,6 +86,7 @@ class Outcome:
     error_type: str = ""
     error_message: str = ""
     final_statuses: list[str] = field(default_factory=list)
+    signal: str = ""  # interrupted: the signal that stopped the run (SIGINT, SIGTERM, SIGHUP)
 
     @property
     def exit_code(self) -> int:
@@ -125,6 +154,8 @@ class Runner:
         self.realtime = realtime
         self.ticks = 0
         self._is_setup = False
+        self.context.time_limit = time_limit  # skills read the trial's time limit and what is left of it
+        self.context.start_time = self.clock.now()
 
     def _mark_of(self, behaviour: Any) -> Any:
         if self.built is None:
@@ -156,7 +187,8 @@ class Runner:
             self.setup()
         wall0 = time.perf_counter()
         sim0 = self.clock.now()
-        status, reason, err, err_node, err_type, err_msg = "", "", "", "", "", ""
+        self.context.start_time = sim0
+        status, reason, err, err_node, err_type, err_msg, sig = "", "", "", "", "", "", ""
         final: list[str] = []
         root, clock, tracer, on_tick, dt = self.root, self.clock, self.tracer, self.on_tick, self.dt
         limit = sim0 + self.time_limit + _EPS
@@ -202,10 +234,11 @@ class Runner:
                     ahead = (clock.now() - sim0) - (time.perf_counter() - wall0)
                     if ahead > 0:
                         time.sleep(ahead)
-        except KeyboardInterrupt:
-            status, reason = "interrupted", "interrupted (Ctrl-C)"
+        except KeyboardInterrupt as exc:
+            sig = signal_of(exc)
+            status, reason = "interrupted", interrupt_reason(sig)
             final = self.statuses()
-            self._halt_and_trace("interrupted")
+            self._halt_and_trace(f"interrupted by {sig}")
         except Exception as exc:
             status = "error"
             culprit = _culprit(exc)
@@ -231,6 +264,7 @@ class Runner:
             error_type=err_type,
             error_message=err_msg,
             final_statuses=final,
+            signal=sig if status == "interrupted" else "",
         )
         if tracer is not None:
             tracer.finish(outcome)

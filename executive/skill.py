@@ -83,6 +83,8 @@ class SkillContext:
     `body` implements `robots.Body`; `robot` is the `robots.Robot` kinematic model; `arena` the
     `robots.body.ArenaMap`; `clock` the runner's clock; `artifacts` stores pictures for the report (may be
     None); `shared` is a per-run scratch space for skills that must agree on something (e.g. failure counts).
+    `time_limit` is the trial's limit in sim seconds (set by the runner; None outside a run) and `start_time`
+    the sim time its first tick happens at; `time_left()` is what remains.
     """
 
     body: Any
@@ -92,6 +94,18 @@ class SkillContext:
     artifacts: Any = None
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     shared: dict = field(default_factory=dict)
+    time_limit: float | None = None
+    start_time: float = 0.0
+
+    def time_elapsed(self) -> float:
+        """Sim seconds since the run's first tick."""
+        return float(self.clock.now()) - self.start_time if self.clock is not None else 0.0
+
+    def time_left(self) -> float | None:
+        """Sim seconds left before the trial's time limit (None when there is no limit), never below 0."""
+        if self.time_limit is None:
+            return None
+        return max(0.0, self.time_limit - self.time_elapsed())
 
 
 class Skill(py_trees.behaviour.Behaviour):

@@ -75,8 +75,10 @@ class NodeSpec:
         parts: list[str] = []
         if self.kind == "skill":
             if self.params is not None:
-                for k in self.params.model_fields_set:
-                    parts.append(f"{k}={getattr(self.params, k)!r}")
+                given = self.params.model_fields_set
+                for k in type(self.params).model_fields:  # in declaration order: the same text in every run
+                    if k in given:
+                        parts.append(f"{k}={getattr(self.params, k)!r}")
             parts += [
                 f"{p}→{k}" if self.skill_cls.ports[p].direction == "out" else f"{p}←{k}" for p, k in self.keys.items()
             ]
@@ -98,6 +100,7 @@ class TreeSpec:
     description: str = ""
     files: list[str] = field(default_factory=list)  # the main file and every included file
     strategy: str | None = None  # direct | tray | profile (None: the profile's), declared to the referee
+    local_imports: list[str] = field(default_factory=list)  # `imports:` loaded from beside a tree file
 
     def nodes(self) -> list[NodeSpec]:
         return list(self.root.iter())

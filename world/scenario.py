@@ -18,17 +18,21 @@ seed gives the same layout.
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import math
+import re
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, TypeVar, Union, get_args, get_origin
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from executive.errors import Diagnostic
+from executive.source import Y, decode_text, file_problem, parse_yaml, read_bytes
 from world import tableware
 from world.faults import FaultsSpec
 from world.geometry import Footprint, rect_polygon, transform_polygon
@@ -217,10 +221,13 @@ class ObjectSpec(_Strict):
         return "rgb(" + ",".join(f"{c:.2f}" for c in self.colour) + ")"
 
 
+MAX_LAYOUT_ATTEMPTS = 20_000  # a layout that cannot be made gives up within a few seconds
+
+
 class LayoutSpec(_Strict):
     min_gap: float = Field(0.03, ge=0.0, description="between footprints of random objects, m")
     touching_gap: float = Field(0.002, ge=0.0005, le=0.01, description="gap of objects declared touching, m")
-    max_attempts: int = Field(3000, ge=10)
+    max_attempts: int = Field(3000, ge=10, le=MAX_LAYOUT_ATTEMPTS, description="tries per object, in all")
 
 
 class LightingVariation(_Strict):
@@ -314,7 +321,9 @@ class Scenario(_Strict):
     name: str
     description: str = ""
     time_limit: float = Field(600.0, gt=0, description="s (the 2018 test: 10 minutes)")
-    rulebook: int | None = Field(None, description="the year whose score sheet judges this scenario (default 2018)")
+    rulebook: int | None = Field(
+        None, ge=2000, le=2100, description="the year whose score sheet judges this scenario (default 2018)"
+    )
     table: TableSpec = TableSpec()
     dishwasher: DishwasherSpec = DishwasherSpec()
     objects: list[ObjectSpec] = Field(min_length=1, max_length=24)
@@ -364,19 +373,21 @@ class Scenario(_Strict):
 # YAML with line numbers
 
 
-def _marks(node: yaml.Node, path: tuple = (), out: dict | None = None) -> dict[tuple, tuple[int, int]]:
-    """(line, column), 1-based, of every key and item, by path."""
-    out = {} if out is None else out
-    out.setdefault(path, (node.start_mark.line + 1, node.start_mark.column + 1))
-    if isinstance(node, yaml.MappingNode):
-        for key, value in node.value:
-            sub = path + (key.value,)
-            out[sub] = (key.start_mark.line + 1, key.start_mark.column + 1)
-            _marks(value, sub, out)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            out[path + (i,)] = (item.start_mark.line + 1, item.start_mark.column + 1)
-            _marks(item, path + (i,), out)
+def _marks(doc: Y) -> dict[tuple, tuple[int, int]]:
+    """(line, column), 1-based, of every key and item, by path (an alias's paths lead into its anchor)."""
+    out: dict[tuple, tuple[int, int]] = {(): (doc.mark.line, doc.mark.column)}
+    todo: list[tuple[tuple, Y]] = [((), doc)]
+    while todo:
+        path, y = todo.pop()
+        if isinstance(y.value, dict):
+            for key, value in y.value.items():
+                m = y.key_mark(key)
+                out[path + (key,)] = (m.line, m.column)
+                todo.append((path + (key,), value))
+        elif isinstance(y.value, list):
+            for i, item in enumerate(y.value):
+                out[path + (i,)] = (item.mark.line, item.mark.column)
+                todo.append((path + (i,), item))
     return out
 
 
@@ -410,6 +421,9 @@ def _fields_at(model: type[BaseModel], loc: Sequence) -> list[str]:
     return []
 
 
+_MESSAGE_PATH = re.compile(r"^([A-Za-z_]+(?:\.(?:\d+|[A-Za-z_]+))*)(?=: )")
+
+
 def format_errors(
     exc: ValidationError, source: str, marks: dict[tuple, tuple[int, int]], model: type[BaseModel]
 ) -> str:
@@ -417,6 +431,9 @@ def format_errors(
     lines = []
     for err in exc.errors():
         loc = tuple(err["loc"])
+        named = _MESSAGE_PATH.match(str(err["msg"]).removeprefix("Value error, "))
+        if named:  # a model check that names the field it is about: `objects.3.touching: ...`
+            loc = loc + tuple(int(p) if p.isdigit() else p for p in named.group(1).split("."))
         at = loc
         while at not in marks and at:
             at = at[:-1]
@@ -431,41 +448,104 @@ def format_errors(
                 msg += f"; allowed here: {', '.join(allowed)}"
         elif err["type"] == "missing":
             msg = f"missing required field {loc[-1]!r}"
-        lines.append(f"{source}:{line}:{col}: {where}: {msg}")
+        lines.append(f"{source}:{line}:{col}: {msg}" if named else f"{source}:{line}:{col}: {where}: {msg}")
     return "\n".join(lines)
 
 
 def _read_yaml(text: str, source: str) -> tuple[Any, dict]:
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
-        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark is not None else source
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ScenarioError(f"{where}: not valid YAML: {problem}") from None
-    return data, (_marks(node) if node is not None else {})
+    """The data of a YAML text and the (line, column) of every key and item; ScenarioError on any fault."""
+    diags: list = []
+    doc = parse_yaml(text, source, diags, empty_hint="the file needs its fields, e.g. `name:` and `objects:`")
+    if doc is not None:
+        diags += _non_finite(doc)
+    if diags:
+        raise ScenarioError(_diagnostic_lines(diags)) from None
+    return doc.plain(), _marks(doc)
+
+
+def _diagnostic_lines(diags: list) -> str:
+    lines = []
+    for d in diags:
+        text = f"{d.mark}: {d.message.replace('YAML syntax error: ', 'not valid YAML: ')}"
+        if d.hint:
+            text += f" ({d.hint})"
+        lines.append(text)
+    return "\n".join(lines)
+
+
+def _non_finite(doc: Y) -> list:
+    """Diagnostics for .inf and .nan (and floats past 1e308): no field of these files takes them."""
+    out, seen, todo = [], set(), [doc]
+    while todo:
+        y = todo.pop()
+        if id(y) in seen:
+            continue
+        seen.add(id(y))
+        if isinstance(y.value, dict):
+            todo.extend(y.value.values())
+        elif isinstance(y.value, list):
+            todo.extend(y.value)
+        elif isinstance(y.value, float) and not math.isfinite(y.value):
+            out.append(Diagnostic(y.mark, f"{y.value} is not a finite number", "write a number", code="yaml"))
+    return sorted(out, key=lambda d: (d.mark.line, d.mark.column))
+
+
+def read_yaml_file(path: str | Path) -> tuple[Any, dict]:
+    """Read a YAML input file safely (a regular file, at most 1 MiB, UTF-8; see `executive.source`)."""
+    path = Path(path)
+    raw, problem = read_bytes(path)
+    if raw is None:
+        raise ScenarioError(f"{path}:1:1: {problem}")
+    diags: list = []
+    text = decode_text(raw, str(path), diags)
+    if text is None:
+        raise ScenarioError(_diagnostic_lines(diags))
+    return _read_yaml(text, str(path))
 
 
 def yaml_marks(path: Path) -> dict[tuple, tuple[int, int]]:
     """(line, column) of every key and item of a YAML file that has been read once already, by path."""
-    return _read_yaml(Path(path).read_text(), str(path))[1]
+    return read_yaml_file(path)[1]
 
 
 def load_yaml_model(path: Path, model: type[M]) -> M:
     """Read and validate a YAML file as `model`; every error is a ScenarioError with file:line:column."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
-    data, marks = _read_yaml(text, str(path))
+    data, marks = read_yaml_file(path)
     if not isinstance(data, dict):
-        raise ScenarioError(f"{path}:1:1: the file must hold a mapping of fields, not {type(data).__name__}")
+        where = marks.get((), (1, 1))
+        what = "nothing" if data is None else f"a {type(data).__name__}"
+        raise ScenarioError(f"{path}:{where[0]}:{where[1]}: the file must hold a mapping of fields, not {what}")
     try:
-        return model.model_validate(data)
+        out = model.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(format_errors(exc, str(path), marks, model)) from None
+    _remember_source(out, str(path), marks)
+    return out
+
+
+_SOURCES: dict[int, tuple[Any, str, dict]] = {}
+
+
+def _remember_source(obj: Any, path: str, marks: dict) -> None:
+    """Keep where a loaded model came from, so that later errors (a layout that cannot be made) name a line."""
+    with contextlib.suppress(TypeError):
+        key = id(obj)
+        _SOURCES[key] = (weakref.ref(obj), path, marks)
+        weakref.finalize(obj, _SOURCES.pop, key, None)
+
+
+def located(obj: Any, path: tuple, message: str) -> str:
+    """`file:line:column: message` when `obj` was read from a file (the line of `path` in it), else `message`."""
+    got = _SOURCES.get(id(obj))
+    if got is None or got[0]() is not obj:
+        return message
+    _, source, marks = got
+    at = tuple(path)
+    while at not in marks and at:
+        at = at[:-1]
+    line, col = marks.get(at, (1, 1))
+    return f"{source}:{line}:{col}: {message}"
 
 
 def load_scenario(source: str | Path | Scenario | None = None) -> Scenario:
@@ -479,12 +559,25 @@ def load_scenario(source: str | Path | Scenario | None = None) -> Scenario:
         path = DEFAULT_SCENARIO
     else:
         path = Path(source)
-        if not path.exists() and not path.suffix and (SCENARIO_DIR / f"{path.name}.yaml").exists():
-            path = SCENARIO_DIR / f"{path.name}.yaml"
-        if not path.exists():
+        problem = file_problem(path)
+        if problem == "file not found" and not path.suffix and (SCENARIO_DIR / f"{path.name}.yaml").is_file():
+            path, problem = SCENARIO_DIR / f"{path.name}.yaml", ""
+        if problem == "file not found":
             shipped = ", ".join(sorted(f.stem for f in SCENARIO_DIR.glob("*.yaml")))
             raise ScenarioError(f"{path}: no such scenario file (shipped scenarios: {shipped})")
     return load_yaml_model(path, Scenario)
+
+
+def check_scenario(source: str | Path | Scenario | None, seeds: Sequence[int] = (0,)) -> Scenario:
+    """What `build_world` checks before any physics: the file, then a layout for each seed (with the
+    scenario's own `unreachable` fault). Raises ScenarioError with file:line:column."""
+    sc = load_scenario(source)
+    unreachable = None
+    if sc.faults is not None and sc.faults.unreachable is not None:
+        unreachable = (sc.faults.unreachable.object, sc.faults.unreachable.depth)
+    for seed in seeds:
+        layout(sc, int(seed), unreachable=unreachable)
+    return sc
 
 
 def shipped_scenarios() -> list[Path]:
@@ -612,7 +705,13 @@ def layout(
         ]
         far_id = unreachable[0] or (random_ids[int(rng.integers(len(random_ids)))] if random_ids else None)
         if far_id is not None and far_id not in ids:
-            raise ScenarioError(f"faults.unreachable.object: no object with id {far_id!r}")
+            raise ScenarioError(
+                located(
+                    scenario,
+                    ("faults", "unreachable", "object"),
+                    f"faults.unreachable.object: no object with id {far_id!r}",
+                )
+            )
 
     def make(i: int, x: float, y: float, yaw: float) -> Placement:
         o = scenario.objects[i]
@@ -629,10 +728,18 @@ def layout(
         if obj.pose is not None:
             cand = make(i, obj.pose.x, obj.pose.y, math.radians(obj.pose.yaw_deg))
             if not table.contains(cand.footprint()):
-                raise ScenarioError(f"objects.{i} ({ids[i]}): its pose puts it (partly) off the table")
+                raise ScenarioError(
+                    located(
+                        scenario,
+                        ("objects", i, "pose"),
+                        f"objects.{i} ({ids[i]}): its pose puts it (partly) off the table",
+                    )
+                )
             for q in placed.values():
                 if cand.footprint().distance(q.footprint()) <= 0:
-                    raise ScenarioError(f"objects.{i} ({ids[i]}): its pose overlaps {q.id}")
+                    raise ScenarioError(
+                        located(scenario, ("objects", i, "pose"), f"objects.{i} ({ids[i]}): its pose overlaps {q.id}")
+                    )
             placed[ids[i]] = cand
             footprints[ids[i]] = cand.footprint()
     # random ones: partners before the objects touching them
@@ -647,7 +754,7 @@ def layout(
             or scenario.objects[i].touching in [ids[j] for j in order]
         ]
         if not ready:
-            raise ScenarioError("objects: the 'touching' references form a cycle")
+            raise ScenarioError(located(scenario, ("objects",), "objects: the 'touching' references form a cycle"))
         order += ready
         pending = [i for i in pending if i not in ready]
     explicit = dict(placed)
@@ -664,9 +771,13 @@ def layout(
             break
     if failed is not None:
         raise ScenarioError(
-            f"objects.{failed} ({ids[failed]}): no free place found on the table after "
-            f"{scenario.layout.max_attempts} tries; use fewer objects, a bigger table.reach_depth or table, or a "
-            "smaller layout.min_gap"
+            located(
+                scenario,
+                ("objects", failed),
+                f"objects.{failed} ({ids[failed]}): no free place found on the table after "
+                f"{scenario.layout.max_attempts} tries; use fewer objects, a bigger table.reach_depth or table, or a "
+                "smaller layout.min_gap",
+            )
         )
     return [placed[i] for i in ids]
 
@@ -692,10 +803,14 @@ def _place_random(
                 if ids[i] == far_id:
                     point = table.sample_unreachable(rng, unreachable[1])
                     if point is None:
-                        raise ScenarioError(
+                        message = (
                             f"faults.unreachable.depth: no point of the table is {unreachable[1]} m "
                             "from every usable side"
                         )
+                        own = scenario.faults.unreachable if scenario.faults is not None else None
+                        if own is not None and own.depth == unreachable[1]:  # the scenario's own fault
+                            message = located(scenario, ("faults", "unreachable", "depth"), message)
+                        raise ScenarioError(message)
                 else:
                     point = table.sample_reachable(rng, scenario.table.reach_for(obj.cls))
                 cand = make(i, point[0], point[1], yaw)

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import pkgutil
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +36,70 @@ def add_world_options(p: argparse.ArgumentParser, out_default: str | None = "run
     p.add_argument("--scenario", metavar="FILE", default=None, help="scenario YAML (default: the built-in one)")
     p.add_argument("--seed", type=int, default=0, metavar="N", help="random seed of the trial (default: 0)")
     p.add_argument("--out", metavar="DIR", default=out_default, help=f"output folder (default: {out_default})")
+
+
+def add_tree_options(p: argparse.ArgumentParser) -> None:
+    """--tree-path (folders includes may come from) and --no-local-imports, for the commands that load trees."""
+    p.add_argument(
+        "--tree-path",
+        dest="tree_path",
+        action="append",
+        default=[],
+        metavar="DIR",
+        help="a folder that includes may also come from (repeatable; also $DISHWASHER_TREE_PATH). Includes "
+        "resolve inside the tree's own folder and the installed trees (dishwasher:subtrees/pick.yaml) otherwise",
+    )
+    p.add_argument(
+        "--no-local-imports",
+        dest="no_local_imports",
+        action="store_true",
+        help="refuse `imports:` of python modules beside the tree file (a tree's imports run code; also "
+        "$DISHWASHER_NO_LOCAL_IMPORTS=1)",
+    )
+
+
+def tree_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The keyword arguments of `load_tree` that --tree-path and --no-local-imports ask for."""
+    out: dict[str, Any] = {}
+    if getattr(args, "tree_path", None):
+        out["search_path"] = list(args.tree_path)
+    if getattr(args, "no_local_imports", False):
+        out["local_imports"] = False
+    return out
+
+
+@contextlib.contextmanager
+def stdout_to_stderr() -> Iterator[None]:
+    """Send everything written to stdout (by python or at the file-descriptor level) to stderr meanwhile.
+
+    `--json` output is written after this, so an imported module that prints cannot spoil it (a C library's
+    buffered `printf`, such as pybullet's banner, is flushed to stderr before stdout comes back).
+    """
+    sys.stdout.flush()
+    _flush_c_stdio()
+    try:
+        saved = os.dup(1)
+        os.dup2(2, 1)
+    except OSError:  # no file descriptors to juggle (an embedded interpreter): python-level only
+        saved = None
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+        _flush_c_stdio()
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+def _flush_c_stdio() -> None:
+    """fflush(NULL): write out what C code buffered for its stdio streams."""
+    with contextlib.suppress(Exception):
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
 
 
 def add_rulebook_options(p: argparse.ArgumentParser) -> None:
@@ -81,6 +148,54 @@ def load_all_skills() -> list[str]:
                     _skill_problems.append(f"`{info.name}` failed to import: {type(exc).__name__}: {exc}")
     registry.load_plugins()
     return _skill_problems + registry.plugin_errors()
+
+
+MAX_SEED = 2**64 - 1
+
+
+def seed_problem(seed: Any) -> str:
+    """Why `seed` is not a seed ('' when it is one: an integer from 0 to 2**64 - 1)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        return f"--seed {seed}: give a whole number from 0 to {MAX_SEED}"
+    return ""
+
+
+_SIGNALS = ("SIGINT", "SIGTERM", "SIGHUP")
+
+
+@contextlib.contextmanager
+def signals_as_interrupts() -> Iterator[None]:
+    """SIGTERM and SIGHUP stop a run as Ctrl-C does, naming themselves (`executive.runner.Interrupted`).
+
+    The first signal interrupts; later ones are ignored while the run halts and writes its partial result.
+    Only in the main thread (elsewhere the handlers cannot be installed, and nothing changes).
+    """
+    import signal
+
+    from executive.runner import Interrupted
+
+    fired: list[str] = []
+
+    def handler(signum: int, frame: Any) -> None:
+        name = signal.Signals(signum).name
+        if fired:
+            return
+        fired.append(name)
+        raise Interrupted(name)
+
+    old: dict[int, Any] = {}
+    for name in _SIGNALS:
+        num = getattr(signal, name, None)
+        if num is None:
+            continue
+        with contextlib.suppress(ValueError, OSError):
+            old[num] = signal.signal(num, handler)
+    try:
+        yield
+    finally:
+        for num, previous in old.items():
+            with contextlib.suppress(ValueError, OSError, TypeError):
+                signal.signal(num, previous)
 
 
 def warn(message: str) -> None:

@@ -17,7 +17,6 @@ import argparse
 import contextlib
 import math
 import os
-import signal
 import time
 import traceback
 from collections import Counter
@@ -33,6 +32,7 @@ from executive.cli.common import (
     EXIT_INTERRUPTED,
     ROBOTS,
     add_rulebook_options,
+    add_tree_options,
     add_world_options,
     console,
     err_console,
@@ -40,15 +40,29 @@ from executive.cli.common import (
     is_tty,
     load_all_skills,
     report_tree_error,
+    seed_problem,
+    signals_as_interrupts,
+    tree_options,
     warn,
 )
 from executive.clock import SimClock
 from executive.errors import RunError, TreeError
 from executive.loader import build_tree, load_tree
+from executive.outdir import holds_run, out_dir_problem, prepare_out_dir
 from executive.report import write_report
 from executive.results import build_result, fell_short, write_json_atomic, write_text_atomic
-from executive.runner import DEFAULT_CONTROL_RATE, DEFAULT_TIME_LIMIT, EXIT_CODES, Outcome, Runner
+from executive.runner import (
+    DEFAULT_CONTROL_RATE,
+    DEFAULT_TIME_LIMIT,
+    EXIT_CODES,
+    Outcome,
+    Runner,
+    interrupt_exit_code,
+    interrupt_reason,
+    signal_of,
+)
 from executive.skill import SkillContext, acting_skill
+from executive.source import file_problem
 from executive.trace import Tracer, read_trace, timeline_png
 
 DETECTIONS_KEY = "/perception/objects"
@@ -312,6 +326,8 @@ def _rulebook(source: Any) -> Any:
     """The rulebook of a year or file (None: 2018); a bad one is a `TrialInputError`."""
     from world.rulebook import RulebookError, load_rulebook
 
+    if source is not None and not str(source).isdigit() and file_problem(source):
+        raise TrialInputError(f"{source}: rulebook file: {file_problem(source)} (or give a year)")
     try:
         return load_rulebook(source)
     except RulebookError as exc:
@@ -366,6 +382,8 @@ def run_trial(
     world_factory: Callable[..., Any] | None = None,
     load_project_skills: bool = True,
     report: bool | str = True,
+    search_path: Any = None,
+    local_imports: bool | None = None,
 ) -> dict:
     """Run one trial of `tree_path` and write its files into `out_dir`; returns the result dict (result.json).
 
@@ -378,7 +396,13 @@ def run_trial(
     and report.html (True), not (False), or only for a trial that fell short ("failed", `results.fell_short`).
     `rulebook` is a year or a rulebook file (None: the scenario's `rulebook:`, else 2018); `time_limit` None
     takes the rulebook's. A major collision stops the trial (status `stopped`), as the referees do.
+    `search_path` and `local_imports` go to `load_tree`. Nothing is written before the inputs are checked; an
+    `out_dir` holding an earlier run has that run's files moved into `previous_run/` first.
     """
+    if seed_problem(seed):
+        raise TrialInputError(seed_problem(seed))
+    if out_dir_problem(out_dir):
+        raise TrialInputError(out_dir_problem(out_dir))
     if robot not in ROBOTS and world_factory is None:
         raise TrialInputError(f"unknown robot {robot!r}: choose one of {', '.join(ROBOTS)}")
     book = _rulebook(rulebook) if rulebook is not None else None
@@ -389,13 +413,13 @@ def run_trial(
     if control_rate is not None and not control_rate > 0:
         raise TrialInputError(f"control rate {control_rate}: give a positive number of ticks per second")
     for label, path in (("scenario", scenario), ("faults", faults)):
-        if path is not None and not Path(path).is_file():
-            raise TrialInputError(f"{path}: {label} file not found")
+        problem = file_problem(path) if path is not None else ""
+        if problem:
+            raise TrialInputError(f"{path}: {label} file: {problem}")
     wall0 = time.perf_counter()
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     problems = load_all_skills() if load_project_skills else []
-    spec = load_tree(tree_path)  # TreeError: bad input
+    spec = load_tree(tree_path, search_path=search_path, local_imports=local_imports)  # TreeError: bad input
     if spec.inputs:
         raise TrialInputError(
             f"{spec.path}: the tree declares `inputs:` ({', '.join(spec.inputs)}), keys that only a tree "
@@ -452,6 +476,7 @@ def run_trial(
         if hasattr(world.body, "acting"):
             world.body.acting = acting_skill  # the referee learns which skill let go of an object
         clock = SimClock(start=float(getattr(world, "time", 0.0) or 0.0))
+        prepare_out_dir(out)
         artifacts = ArtifactStore(out / "artifacts", clock=clock)
         import numpy as np
 
@@ -518,13 +543,14 @@ def run_trial(
         if detections is not None:
             extra["detected"] = detections.detected_as()
             extra["perception"] = detections.pairs
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         outcome = outcome or Outcome(
             status="interrupted",
             sim_time=0.0,
             wall_time=0.0,
             ticks=0,
-            reason="interrupted before the tree ran",
+            reason=f"{interrupt_reason(signal_of(exc))} before the tree ran",
+            signal=signal_of(exc),
         )
         if outcome.status != "interrupted":
             outcome.reason += " (then interrupted while finishing)"
@@ -555,6 +581,10 @@ def run_trial(
             with contextlib.suppress(Exception):
                 world.close()
     assert outcome is not None
+    if artifacts is None:  # the world never came up: the folder still holds only this run's result
+        prepare_out_dir(out)
+    if outcome.signal:
+        extra["signal"] = outcome.signal
     detected = extra.pop("detected", None)
     result = build_result(
         **base,
@@ -617,7 +647,10 @@ def _write_extras(result: dict, built: Any, outcome: Outcome, out: Path, files: 
 
 
 def exit_code_for(result: dict) -> int:
-    """The CLI exit code of a trial result: 0 success, 1 failure/timeout/error, 130 interrupted."""
+    """The CLI exit code of a trial result: 0 success, 1 failure/timeout/error, 128 + the signal interrupted
+    (130 Ctrl-C, 143 SIGTERM, 129 SIGHUP)."""
+    if result.get("status") == "interrupted":
+        return interrupt_exit_code(result.get("signal"))
     return EXIT_CODES.get(str(result.get("status", "")), 1)
 
 
@@ -646,37 +679,39 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument("--video", action="store_true", help="record an observer video (video.mp4)")
     p.add_argument("--gui", action="store_true", help="show the pybullet GUI and run in real time")
     p.add_argument("--no-report", action="store_true", help="skip report.html and timeline.png")
+    add_tree_options(p)
     p.set_defaults(func=cmd_run)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    old = None
-    with contextlib.suppress(ValueError):  # SIGTERM behaves like Ctrl-C (not possible outside the main thread)
-        old = signal.signal(signal.SIGTERM, _sigterm)
+    # Command-line values first, before anything is loaded, built or written: one line and exit 2.
+    problem = seed_problem(args.seed) or out_dir_problem(args.out)
+    if problem:
+        return fail(problem)
+    if holds_run(args.out):
+        warn(f"{args.out} holds an earlier run: its files move to {Path(args.out) / 'previous_run'}/")
     try:
-        result = run_trial(
-            args.tree,
-            args.robot,
-            args.scenario,
-            args.seed,
-            args.out,
-            faults=args.faults,
-            control_rate=args.control_rate,
-            time_limit=args.time_limit,
-            rulebook=args.rulebook,
-            video=args.video,
-            gui=args.gui,
-            progress=True,
-            report=not args.no_report,
-        )
+        with signals_as_interrupts():  # SIGTERM and SIGHUP halt the tree as Ctrl-C does
+            result = run_trial(
+                args.tree,
+                args.robot,
+                args.scenario,
+                args.seed,
+                args.out,
+                faults=args.faults,
+                control_rate=args.control_rate,
+                time_limit=args.time_limit,
+                rulebook=args.rulebook,
+                video=args.video,
+                gui=args.gui,
+                progress=True,
+                report=not args.no_report,
+                **tree_options(args),
+            )
     except TreeError as exc:
         return report_tree_error(exc, load_all_skills())
     except TrialInputError as exc:
         return fail(str(exc))
-    finally:
-        if old is not None:
-            with contextlib.suppress(ValueError):
-                signal.signal(signal.SIGTERM, old)
     for w in result.get("warnings", []):
         warn(w)
     status = result["status"]
@@ -694,10 +729,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     if status == "error" and isinstance(result.get("error"), dict):
         err_console.print(str(result["error"].get("traceback", "")).rstrip())
     return exit_code_for(result)
-
-
-def _sigterm(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
 
 
 __all__ = ["TrialInputError", "exit_code_for", "run_trial", "EXIT_INTERRUPTED"]

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import re
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +17,7 @@ from executive.cli.common import (
     EXIT_BAD_INPUT,
     EXIT_FAILED,
     EXIT_OK,
+    add_tree_options,
     console,
     err_console,
     fail,
@@ -22,9 +25,12 @@ from executive.cli.common import (
     load_all_skills,
     print_diagnostics,
     report_tree_error,
+    seed_problem,
+    stdout_to_stderr,
+    tree_options,
     warn,
 )
-from executive.errors import TreeError
+from executive.errors import Diagnostic, Mark, TreeError
 from executive.loader import build_tree, load_tree
 from executive.spec import KINDS
 
@@ -33,11 +39,18 @@ def add_parser(subparsers: Any) -> None:
     """Register validate, show, skills and replay."""
     p = subparsers.add_parser(
         "validate",
-        help="check tree files (all errors at once, with file:line:column)",
-        description="Load and check tree files without running them. Exit 0 when all are valid, 2 when any has errors.",
+        help="check tree, scenario, fault and rulebook files (all errors at once, with file:line:column)",
+        description="Load and check files without running them: trees (with their includes and imports), "
+        "scenarios (with a seeded layout, as `run` makes it), fault files and rulebooks. The kind is told from "
+        "the content (`root:` a tree, `objects:` a scenario, `items:` a rulebook, fault names a fault file) or "
+        "given with --kind. Exit 0 when all are valid, 2 when any has errors. A tree's `imports:` run python "
+        "code: validate says when a module comes from beside the tree.",
     )
-    p.add_argument("trees", nargs="+", metavar="TREE", help="tree YAML files")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("trees", nargs="+", metavar="FILE", help="YAML files")
+    p.add_argument("--kind", choices=FILE_KINDS, default="auto", help="what the files are (default: auto)")
+    p.add_argument("--seed", type=int, default=0, metavar="N", help="scenarios: the seed of the layout checked")
+    p.add_argument("--json", action="store_true", help="print the result as JSON (and nothing else on stdout)")
+    add_tree_options(p)
     p.set_defaults(func=cmd_validate)
 
     p = subparsers.add_parser(
@@ -47,6 +60,7 @@ def add_parser(subparsers: Any) -> None:
         "(needs Graphviz `dot`; the .dot file is always written).",
     )
     p.add_argument("tree", metavar="TREE")
+    add_tree_options(p)
     g = p.add_mutually_exclusive_group()
     g.add_argument("--svg", metavar="FILE", help="write an SVG picture")
     g.add_argument("--png", metavar="FILE", help="write a PNG picture")
@@ -90,36 +104,137 @@ def add_parser(subparsers: Any) -> None:
 # --- validate ----------------------------------------------------------------------------------------------
 
 
-def validate_file(path: str) -> list:
-    """All diagnostics of one tree file (empty when valid); builds the tree too, for skill constructors."""
+FILE_KINDS = ("auto", "tree", "scenario", "faults", "rulebook")
+_FAULT_KEYS = {"grasp_slip", "frame_dropout", "depth_burst", "lighting_change", "nudge", "unreachable", "blocked_rack"}
+_LOCATED = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<column>\d+): (?P<message>.*)$", re.S)
+
+
+def detect_kind(path: str) -> str:
+    """What a file is, from its top-level keys (else from its folder's name); 'tree' when nothing tells."""
+    from executive.source import decode_text, parse_yaml, read_bytes
+
+    raw, _ = read_bytes(path)
+    keys: set[str] = set()
+    if raw is not None:
+        doc = parse_yaml(decode_text(raw, path, []) or "", path, [])
+        if doc is not None and doc.is_map:
+            keys = set(doc.value)
+    if "root" in keys:
+        return "tree"
+    if keys & {"objects", "table", "dishwasher", "lighting", "layout"}:
+        return "scenario"
+    if keys & {"items", "year"}:
+        return "rulebook"
+    if keys and keys <= _FAULT_KEYS:
+        return "faults"
+    folders = {part.lower() for part in Path(path).parts[:-1]}
+    for folder, kind in (("scenarios", "scenario"), ("rulebooks", "rulebook"), ("faults", "faults")):
+        if folder in folders:
+            return kind
+    return "tree"
+
+
+def validate_tree(path: str, **options: Any) -> tuple[list[Diagnostic], Any]:
+    """All diagnostics of one tree file (empty when valid) and its spec; builds the tree too (constructors)."""
     try:
-        spec = load_tree(path)
+        spec = load_tree(path, **options)
     except TreeError as exc:
-        return exc.diagnostics
+        return exc.diagnostics, None
     try:
         py_trees.blackboard.Blackboard.clear()
         build_tree(spec)
     except TreeError as exc:
-        return exc.diagnostics
+        return exc.diagnostics, spec
     finally:
         py_trees.blackboard.Blackboard.clear()
+    return [], spec
+
+
+def validate_file(path: str) -> list:
+    """All diagnostics of one tree file (empty when valid); builds the tree too, for skill constructors."""
+    return validate_tree(path)[0]
+
+
+def _world_diagnostics(message: str, path: str, kind: str) -> list[Diagnostic]:
+    out = []
+    for line in message.splitlines():
+        m = _LOCATED.match(line)
+        if m:
+            mark = Mark(m["file"], int(m["line"]), int(m["column"]))
+            text, hint = m["message"], ""
+        else:
+            mark, text, hint = Mark(path, 1, 1), line, ""
+        out.append(Diagnostic(mark, text, hint, code=kind))
+    return out
+
+
+def validate_world_file(path: str, kind: str, seed: int = 0) -> list[Diagnostic]:
+    """Diagnostics of a scenario (loaded and laid out for `seed`), fault file or rulebook; empty when valid."""
+    from executive.source import file_problem
+
+    problem = file_problem(path)
+    if problem:
+        return [Diagnostic(Mark(path, 1, 1), problem, code="file")]
+    try:
+        if kind == "scenario":
+            from world.scenario import check_scenario
+
+            check_scenario(path, seeds=(seed,))
+        elif kind == "faults":
+            from world.faults import load_faults
+
+            load_faults(Path(path))
+        else:
+            from world.rulebook import load_rulebook
+
+            load_rulebook(path if not str(path).isdigit() else Path(path))
+    except ValueError as exc:  # ScenarioError and RulebookError are ValueErrors with file:line:column lines
+        return _world_diagnostics(str(exc), path, kind)
     return []
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    problems = load_all_skills()
-    results = {}
-    for path in args.trees:
-        results[path] = validate_file(path)
+    problem = seed_problem(args.seed)
+    if problem:
+        return fail(problem)
+    results: dict[str, list[Diagnostic]] = {}
+    kinds: dict[str, str] = {}
+    local: dict[str, list[str]] = {}
+    options = tree_options(args)
+    with stdout_to_stderr() if args.json else contextlib.nullcontext():
+        problems = load_all_skills()
+        for path in args.trees:
+            kind = args.kind if args.kind != "auto" else detect_kind(path)
+            kinds[path] = kind
+            if kind == "tree":
+                diags, spec = validate_tree(path, **options)
+                if spec is not None and spec.local_imports:
+                    local[path] = list(spec.local_imports)
+            else:
+                diags = validate_world_file(path, kind, args.seed)
+            results[path] = diags
     bad = {p: d for p, d in results.items() if d}
     if args.json:
-        json_dump({"valid": not bad, "files": {p: [d.to_dict() for d in ds] for p, ds in results.items()}})
+        json_dump(
+            {
+                "valid": not bad,
+                "files": {p: [d.to_dict() for d in ds] for p, ds in results.items()},
+                "kinds": kinds,
+                "local_imports": local,
+            }
+        )
         return EXIT_BAD_INPUT if bad else EXIT_OK
     for path, diags in results.items():
         if diags:
             print_diagnostics(diags)
         else:
-            console.print(Text("✔ ", style="bold green") + Text(f"{path}: valid"))
+            what = "" if kinds[path] == "tree" else f" ({kinds[path]})"
+            console.print(Text("✔ ", style="bold green") + Text(f"{path}: valid{what}"))
+        for mod in local.get(path, []):
+            warn(
+                f"{path} imports `{mod}` from beside the tree file: a tree's imports run python code with your "
+                "rights, so treat tree files as code (--no-local-imports refuses such modules)"
+            )
     if bad:
         if problems and any(d.code == "unknown" for ds in bad.values() for d in ds):
             for p in problems:
@@ -142,7 +257,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_show(args: argparse.Namespace) -> int:
     problems = load_all_skills()
     try:
-        spec = load_tree(args.tree)
+        spec = load_tree(args.tree, **tree_options(args))
     except TreeError as exc:
         return report_tree_error(exc, problems)
     root = display.from_spec(spec.root)
@@ -188,13 +303,14 @@ def _port_text(p: dict) -> str:
 
 
 def cmd_skills(args: argparse.Namespace) -> int:
-    problems = load_all_skills()
     from executive.loader import import_skill_module
 
-    for mod in args.imports:
-        why = import_skill_module(mod, Path.cwd())
-        if why:
-            return fail(f"cannot import `{mod}`: {why}")
+    with stdout_to_stderr() if args.json else contextlib.nullcontext():  # --json: nothing else on stdout
+        problems = load_all_skills()
+        for mod in args.imports:
+            why = import_skill_module(mod, Path.cwd())
+            if why:
+                return fail(f"cannot import `{mod}`: {why}")
     for p in problems:
         warn(p)
     names = args.names or registry.names()
@@ -218,15 +334,20 @@ def cmd_skills(args: argparse.Namespace) -> int:
             out["kinds"] = [{"kind": k, "category": c, "summary": s} for k, c, s in display.kinds_table()]
         json_dump(out)
         return EXIT_OK
-    if args.names:
+    if args.names or not console.is_terminal:  # through a pipe or into a file: plain blocks, no table to wrap
         for d in infos:
             console.print(Text(d["name"], style="bold cyan") + Text(f"  ({d['module']})", style="dim"))
-            console.print(d["doc"] or "(no docstring)")
+            console.print(Text((d["doc"] if args.names else d["summary"]) or "(no docstring)"))
             for p in d["params"]:
                 console.print("  param " + _param_text(p) + (f" — {p['description']}" if p["description"] else ""))
             for p in d["ports"]:
                 console.print("  port  " + _port_text(p) + (f" — {p['description']}" if p["description"] else ""))
             console.print()
+        if args.kinds and not args.names:
+            console.print(Text("built-in node kinds", style="bold"))
+            for k, c, summary in display.kinds_table():
+                fields = ", ".join(KINDS[k].options.model_fields) or "no options"
+                console.print(Text(f"  {k} ({c}; {fields}): {summary}"))
         return EXIT_OK
     table = Table(title=f"{len(infos)} registered skills", show_lines=True)
     table.add_column("skill", style="bold cyan", no_wrap=True)

@@ -59,7 +59,7 @@ def test_shipped_scenarios_load_and_pgdc2018_is_the_2018_setup():
         ("name: t\nobjects:\n  - {kind: plate, colour: red, class: cutlery}\n", ":3:", "is of class 'dish'"),
         (
             "name: t\nobjects:\n  - {kind: plate, colour: red}\n  - {kind: fork, colour: red, touching: plat}\n",
-            ":1:1:",
+            ":4:31:",
             "no object with id 'plat'",
         ),
         (
