@@ -34,6 +34,9 @@ MODULES: dict[str, tuple[str, list[str]]] = {
     "classify": ("skills/perception/classify.py", ["tests/perception/test_perception_classify.py"]),
     "verify": ("skills/verify.py", ["tests/skills/test_verify.py"]),
     "validation": ("executive/validation.py", ["tests/executive/test_executive_validation.py"]),
+    "scoring": ("world/scoring.py", ["tests/world/test_scoring.py"]),
+    "rulebook": ("world/rulebook.py", ["tests/world/test_scoring.py"]),
+    "referee": ("world/referee.py", ["tests/world/test_referee.py"]),
 }
 
 KILLED = {"killed", "timeout", "segfault", "suspicious"}

@@ -372,3 +372,182 @@ def test_each_years_scenario_names_its_rulebook_and_keeps_its_time():
         assert sc.time_limit == book.time_limit, path.name
     assert set(years) == set(YEARS)
     assert years[2026].dishwasher.door == "closed" and len(years[2026].objects) == 6
+
+
+# -- the referee's words, exactly: each reason an object is not placed, and the rows' texts -----------------
+
+
+def _facts(*objs, **kw) -> TrialFacts:
+    return TrialFacts(tuple(objs), max_drop_height=0.05, placing_skills=("place",), **kw)
+
+
+@pytest.mark.parametrize(
+    ("obj", "why"),
+    [
+        (ObjectFacts("o", "dish", state="in_gripper", picked_at=1.0), "still in the hand"),
+        (ObjectFacts("o", "dish"), "left on the table (never attempted)"),
+        (ObjectFacts("o", "dish", attempts=1), "left on the table (after 1 attempt)"),
+        (ObjectFacts("o", "dish", attempts=3), "left on the table (after 3 attempts)"),
+        (ObjectFacts("o", "dish", state="on_floor"), "never picked"),
+        (ObjectFacts("o", "dish", state="on_floor", picked_at=2.0), "left on the floor"),
+        (ObjectFacts("o", "dish", state="elsewhere", picked_at=2.0), "left elsewhere (not in a scoring region)"),
+        (
+            ObjectFacts("o", "dish", state="on_floor", knocked="knocked off the table by the wrist at 3.0 s"),
+            "knocked off the table by the wrist at 3.0 s; now on the floor",
+        ),
+        (
+            ObjectFacts("o", "bowl", state="tray", rests_in="tray", knocked="fell off the table at 9.0 s"),
+            "fell off the table at 9.0 s; now in the tray",
+        ),
+        (
+            ObjectFacts("o", "dish", state="on_floor", release=Release("slip", 4.0, 0.3, None), picked_at=1.0),
+            "slipped out of the hand; now on the floor",
+        ),
+        (
+            ObjectFacts("o", "dish", state="on_table", release=Release("fault", 4.0, 0.0, None), picked_at=1.0),
+            "slipped out of the hand (an injected fault); now on the table",
+        ),
+        (
+            ObjectFacts("o", "dish", state="on_floor", release=Release("place", 4.0, 0.9, "tray"), picked_at=1.0),
+            "dropped from 0.90 m; now on the floor",
+        ),
+        (
+            ObjectFacts("o", "dish", rests_in="basket", release=Release("place", 4.0, 0.0501, "basket")),
+            "dropped from 0.05 m into the basket",
+        ),
+        (
+            ObjectFacts("o", "dish", state="on_floor", release=Release("open_gripper", 4.0, 0.01, None)),
+            "let go by open_gripper, not by a placing skill, now on the floor",
+        ),
+        (
+            ObjectFacts("o", "dish", rests_in="tray", release=Release("open_gripper", 4.0, 0.01, "tray")),
+            "let go by open_gripper, not by a placing skill, into the tray",
+        ),
+        (
+            ObjectFacts("o", "dish", state="elsewhere", release=Release("place", 4.0, 0.01, None)),
+            "let go by place over no scoring region; now elsewhere (not in a scoring region)",
+        ),
+        (
+            ObjectFacts("o", "dish", rests_in="lower_rack", release=Release("place", 4.0, 0.01, "upper_rack")),
+            "let go by place over the upper_rack; now in the lower_rack",
+        ),
+        (ObjectFacts("o", "cutlery", placed_in="tray", rests_in="tray"), None),
+    ],
+)
+def test_why_an_object_is_not_placed_in_a_referees_words(obj, why):
+    from world.scoring import why_not_placed
+
+    expected = why or "placed in the tray, where the direct strategy does not count a cutlery"
+    assert why_not_placed(obj, "direct", _facts(obj)) == expected
+
+
+def test_a_release_as_result_json_writes_it():
+    assert Release("place", 12.34567, 0.0123456, "tray").as_dict() == {
+        "by": "place",
+        "time": 12.346,
+        "height_m": 0.0123,
+        "region": "tray",
+    }
+    assert Release("slip", 1.0).as_dict() == {"by": "slip", "time": 1.0, "height_m": None, "region": None}
+
+
+def test_the_drop_penalty_counts_every_drop_up_to_its_cap_and_says_so():
+    book = load_rulebook(2026)
+    twice = ObjectFacts("a", "dish", drops=2, release=Release("slip", 5.0, 0.2, None), picked_at=1.0)
+    once = ObjectFacts("b", "bowl", drops=1, release=Release("slip", 6.0, 0.2, None), picked_at=2.0)
+    never = ObjectFacts("c", "glass")
+    rows = {
+        r["object"]: r
+        for r in rows_of(score_sheet(book, _facts(twice, once, never)), "Penalty: object thrown or dropped")
+    }
+    assert rows["a"] == {
+        "item": "Penalty: object thrown or dropped",
+        "points": -80,
+        "object": "a",
+        "counted": True,
+        "why": "dropped 2 times (more than 0.05 m)",
+    }
+    assert rows["b"]["points"] == -40 and rows["b"]["why"] == "dropped 1 time (more than 0.05 m)"
+    assert rows["c"] == {
+        "item": "Penalty: object thrown or dropped",
+        "points": 0,
+        "object": "c",
+        "counted": False,
+        "why": "never dropped",
+    }
+    capped = book.model_copy(
+        update={"items": tuple(i.model_copy(update={"cap": 2}) if i.needs == "dropped" else i for i in book.items)}
+    )
+    rows = {
+        r["object"]: r for r in rows_of(score_sheet(capped, _facts(twice, once)), "Penalty: object thrown or dropped")
+    }
+    assert rows["a"]["points"] == -80 and rows["b"] == {
+        "item": "Penalty: object thrown or dropped",
+        "points": 0,
+        "object": "b",
+        "counted": False,
+        "why": "cap of 2 reached",
+    }
+
+
+def test_the_rows_say_what_was_done_and_what_was_not():
+    picked = ObjectFacts("p", "dish", picked_at=3.25, from_floor=True)
+    later = ObjectFacts("q", "cutlery", picked_at=7.5)
+    idle = ObjectFacts("r", "bowl")
+    sheet = score_sheet(load_rulebook(2026), _facts(picked, later, idle, events={"door_opened": 1}))
+    first = {r["object"]: r["why"] for r in rows_of(sheet, "Pick: first pick")}
+    assert first == {"p": "the first object lifted (3.2 s)", "q": "not the first object lifted",
+                     "r": "never lifted off the table"}  # fmt: skip
+    pick = {r["object"]: r["why"] for r in rows_of(sheet, "Pick")}
+    assert pick == {"p": "lifted at 3.2 s", "q": "lifted at 7.5 s", "r": "never lifted off the table"}
+    floor = {r["object"]: r["why"] for r in rows_of(sheet, "Pick: from the floor")}
+    assert floor["p"] == "lifted from the floor at 3.2 s" and floor["q"] == "not picked from the floor"
+    assert rows_of(sheet, "Door open without help")[0]["why"] == "opened the door"
+    assert rows_of(sheet, "Door close without help")[0]["why"] == "not done"
+    assert rows_of(sheet, "Pick: tab")[0]["why"] == "not attempted: no tab on this table"
+    placed_rows = {r["object"]: r["why"] for r in rows_of(sheet, "Place")}
+    assert placed_rows["r"] == "left on the table (never attempted)"
+
+
+def test_the_2025_bonuses_and_the_trash_name_what_they_saw():
+    book = load_rulebook(2025)
+    none = score_sheet(book, _facts(ObjectFacts("d", "dish")))
+    assert rows_of(none, "Bonus: autonomous pick of any object")[0]["why"] == "nothing was picked"
+    assert rows_of(none, "Bonus: autonomous place of any object")[0]["why"] == "nothing was placed"
+    some = score_sheet(book, _facts(placed("d", "dish", t=9.0)))
+    assert rows_of(some, "Bonus: autonomous pick of any object")[0]["why"] == "d lifted at 4.0 s"
+    assert rows_of(some, "Bonus: autonomous place of any object")[0]["why"] == "d placed"
+    drinks = score_sheet(book, _facts(ObjectFacts("can", "drink", in_trash=True), ObjectFacts("cup", "drink")))
+    trash = {r["object"]: (r["counted"], r["why"]) for r in rows_of(drinks, "Drink into the trash")}
+    assert trash == {"can": (True, "in the trash bin"), "cup": (False, "not in the trash bin")}
+
+
+def test_the_main_goal_and_placing_rows_explain_themselves():
+    book = load_rulebook(2019)
+    done = score_sheet(book, _facts(*pgdc(), strategy="direct"))
+    assert rows_of(done, book.items[0].item)[0]["why"] == "all 5 placed in the lower_rack or upper_rack or basket"
+    empty = score_sheet(book, _facts(ObjectFacts("tab", "tab"), strategy="direct"))
+    assert rows_of(empty, book.items[0].item)[0]["why"] == "no tableware or cutlery on this table"
+    tray = tuple(placed(o.id, o.object_class, region="tray") for o in pgdc())
+    lacking = score_sheet(book, _facts(*tray, strategy="tray"))
+    assert rows_of(lacking, book.items[1].item)[0]["why"] == "tray_in_dishwasher: not done"
+    sheet = score_sheet(load_rulebook(2018), _facts(placed("g", "glass", region="upper_rack", height=0.031)))
+    assert rows_of(sheet, "Direct: tableware into a rack")[0]["why"] == (
+        "placed in the upper_rack by place, let go 0.03 m above its rest"
+    )
+
+
+def test_the_maximum_without_a_strategy_is_the_sheets_for_this_table():
+    counts_table = _facts(ObjectFacts("d", "dish"), ObjectFacts("f", "cutlery"))
+    sheet = score_sheet(load_rulebook(2026), counts_table)
+    assert sheet["max"] == sheet_total(load_rulebook(2026), {"dish": 1, "cutlery": 1})
+    assert sheet["max"] == 50 * 2 + 100 + 50 + 100 + 30 * 2 + 40 * 2 + 70 * 2 + 160 + 200 + 400
+
+
+def test_objects_count_towards_a_cap_in_the_order_they_were_placed_not_as_listed():
+    late = placed("late", "cutlery", t=50.0)
+    early = [placed(f"e{i}", "cutlery", t=float(i)) for i in range(2)]
+    rows = rows_of(
+        score_sheet(load_rulebook(2018), _facts(late, *early, strategy="direct")), "Direct: cutlery into the basket"
+    )
+    assert [(r["object"], r["counted"]) for r in rows] == [("e0", True), ("e1", True), ("late", False)]
