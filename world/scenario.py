@@ -221,7 +221,7 @@ class ObjectSpec(_Strict):
         return "rgb(" + ",".join(f"{c:.2f}" for c in self.colour) + ")"
 
 
-MAX_LAYOUT_ATTEMPTS = 20_000  # a layout that cannot be made gives up within a few seconds
+MAX_LAYOUT_ATTEMPTS = 10_000  # a layout that cannot be made gives up within a few seconds (24 objects: 4 s)
 
 
 class LayoutSpec(_Strict):

@@ -6,7 +6,7 @@ the fixed list `SUBCOMMAND_MODULES` in order. A module that is missing or fails 
 silently: its commands still appear, marked unavailable, and running one prints why (exit 2).
 
 Exit codes: 0 success, 1 the tree ran and failed or timed out, 2 bad input (the message names file, line and
-column), 130 interrupted (a partial result is still written).
+column), 130 interrupted by Ctrl-C, 143 by SIGTERM, 129 by SIGHUP (a partial result is still written).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from executive.cli.common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, err_console, fail
+from executive.cli.common import EXIT_BAD_INPUT, EXIT_FAILED, err_console, fail, signals_as_interrupts
 
 # (module, the commands it provides): the commands are listed so that a missing module still shows up
 SUBCOMMAND_MODULES: list[tuple[str, tuple[str, ...]]] = [
@@ -45,7 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="dishwasher",
         description="Behaviour-tree task executive for the RoboCup@Home dishwasher challenge.",
-        epilog="Exit codes: 0 success, 1 the tree failed or timed out, 2 bad input, 130 interrupted.",
+        epilog="Exit codes: 0 success, 1 the tree failed or timed out, 2 bad input, 130 interrupted (143 SIGTERM, "
+        "129 SIGHUP).",
     )
     parser.add_argument("--debug", action="store_true", help="show Python tracebacks of internal errors")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -83,10 +84,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _exit(EXIT_BAD_INPUT, argv)
     debug = args.debug or os.environ.get("DISHWASHER_DEBUG") == "1"
     try:
-        code = int(args.func(args))
-    except KeyboardInterrupt:
-        err_console.print("interrupted")
-        code = EXIT_INTERRUPTED
+        with signals_as_interrupts():  # SIGTERM and SIGHUP stop any command as Ctrl-C does
+            code = int(args.func(args))
+    except KeyboardInterrupt as exc:
+        from executive.runner import interrupt_exit_code, interrupt_reason, signal_of
+
+        err_console.print(interrupt_reason(signal_of(exc)))
+        code = interrupt_exit_code(signal_of(exc))
     except BrokenPipeError:
         code = EXIT_FAILED
     except Exception as exc:

@@ -691,7 +691,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if holds_run(args.out):
         warn(f"{args.out} holds an earlier run: its files move to {Path(args.out) / 'previous_run'}/")
     try:
-        with signals_as_interrupts():  # SIGTERM and SIGHUP halt the tree as Ctrl-C does
+        with signals_as_interrupts():  # SIGTERM and SIGHUP halt the tree as Ctrl-C does (main() does it too)
             result = run_trial(
                 args.tree,
                 args.robot,
