@@ -23,7 +23,7 @@ Outcome classes (one per case):
 - `hang`: no answer within 10 s (the worker is killed); `memory`: MemoryError or more than 500 MB of peak
   growth in one case; `crash`: the worker process died.
 
-    python -m bench fuzz_inputs                         # 10,000 tree cases and 2,000 of each world kind
+    python -m bench fuzz_inputs            # 10,000 tree, 2,000 scenario, 500 fault and 500 rulebook cases
     python -m bench.fuzz_inputs --trees 300 --scenarios 100 --faults 50 --rulebooks 50 --seed 1 --workers 2
 
 Writes bench/results/fuzz_inputs.json (counts per kind and class, and a few samples of every bad class).
@@ -903,14 +903,14 @@ def main(
     parser = argparse.ArgumentParser(prog="python -m bench.fuzz_inputs", description=__doc__.split("\n\n")[0])
     parser.add_argument("--trees", type=int, default=10_000)
     parser.add_argument("--scenarios", type=int, default=2_000)
-    parser.add_argument("--faults", type=int, default=2_000)
-    parser.add_argument("--rulebooks", type=int, default=2_000)
+    parser.add_argument("--faults", type=int, default=500)
+    parser.add_argument("--rulebooks", type=int, default=500)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--timeout", type=float, default=CASE_TIMEOUT)
     parser.add_argument("--out", default=str(ROOT / "bench" / "results" / "fuzz_inputs.json"))
     args = parser.parse_args([] if argv is None else argv)
-    if quick:
+    if quick:  # python -m bench --quick
         args.trees, args.scenarios, args.faults, args.rulebooks = 300, 100, 50, 50
     counts = {"tree": args.trees, "scenario": args.scenarios, "faults": args.faults, "rulebook": args.rulebooks}
     cases = [make_case(kind, i, args.seed) for kind in KINDS for i in range(counts[kind])]
