@@ -18,7 +18,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 
-from executive.cli.common import EXIT_BAD_INPUT, EXIT_FAILED, err_console, fail, signals_as_interrupts
+from executive.cli.common import EXIT_BAD_INPUT, EXIT_FAILED, err_console, fail, seed_problem, signals_as_interrupts
 
 # (module, the commands it provides): the commands are listed so that a missing module still shows up
 SUBCOMMAND_MODULES: list[tuple[str, tuple[str, ...]]] = [
@@ -82,6 +82,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
         return _exit(EXIT_BAD_INPUT, argv)
+    seed = getattr(args, "seed", None)
+    if isinstance(seed, int) and seed_problem(seed):  # every command's --seed, before anything is built
+        return _exit(fail(seed_problem(seed)), argv)
     debug = args.debug or os.environ.get("DISHWASHER_DEBUG") == "1"
     try:
         with signals_as_interrupts():  # SIGTERM and SIGHUP stop any command as Ctrl-C does

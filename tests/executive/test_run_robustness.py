@@ -216,3 +216,10 @@ def test_two_runs_of_one_seed_write_the_same_bytes_but_wall_times(tmp_path):
             assert wall.sub(rb"\1\2", a) == wall.sub(rb"\1\2", b), name
     text = (outs[0] / "tree.txt").read_text()
     assert "alpha=1, bravo=3, charlie=5, delta=9, echo=8, foxtrot=4, golf=2, hotel=0" in text
+
+
+@pytest.mark.parametrize("command", [["scene"], ["validate", "--kind", "scenario", "world/scenarios/hard.yaml"]])
+def test_every_command_refuses_a_negative_seed_in_one_line(tmp_path, capsys, command):
+    assert main([*command, "--seed", "-1", *(["--out", str(tmp_path / "x")] if command == ["scene"] else [])]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--seed -1" in err and not (tmp_path / "x").exists()
