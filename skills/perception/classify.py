@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -94,6 +94,11 @@ class Thresholds:
     dish_height: Split  # dish below, bowl above (m)
     glass_depth_fraction: Split | None = None  # transparent glass below; None when not separable in training
     glass_radius: float | None = None  # m: median radius of the training glasses measured from their outline
+    glass_radii: dict[str, float] = field(default_factory=dict)  # the same per colour (a cup and a glass differ)
+
+    def radius_of(self, colour: str) -> float | None:
+        """The radius a see-through glass of `colour` is placed by when its foot is hidden."""
+        return self.glass_radii.get(colour, self.glass_radius)
 
     def area_bounds(self, slack: float = 2.0) -> tuple[float, float]:
         """Metric areas outside these cannot be any object (a speck, or a coloured wall)."""
@@ -142,8 +147,11 @@ def learn_thresholds(
     cut_h = learn_split(vals(small[0], "height"), vals(small[1], "height"))
     cut_r = learn_split(vals(small[0], "xy_ratio"), vals(small[1], "xy_ratio"))
     dish_h = learn_split(vals(["dish"], "height"), vals(["bowl"], "height"))
-    radii = [f.size[0] / 2 for f in by_class["glass"] if f.from_silhouette]
-    glass_radius = float(np.median(radii)) if radii else None
+    # the radius their widest rows show at the range their foot gives (the same measure that places a glass whose
+    # foot is hidden), else half their width
+    measured = [(f.colour, f.rim_radius or f.size[0] / 2) for f in by_class["glass"] if f.from_silhouette]
+    glass_radius = float(np.median([r for _, r in measured])) if measured else None
+    glass_radii = {c: float(np.median([r for cc, r in measured if cc == c])) for c in sorted({c for c, _ in measured})}
     glass_fraction = None
     gf = vals(["glass"], "depth_fraction")
     other = vals(["dish", "bowl", "cutlery"], "depth_fraction")
@@ -152,7 +160,7 @@ def learn_thresholds(
     for name, split in (("point split", point_area), ("dish/bowl height", dish_h)):
         if split.low >= split.high:
             raise ThresholdError(f"{name}: the training features do not separate the classes (medians reversed)")
-    return Thresholds(area, point_area, cut_h, cut_r, dish_h, glass_fraction, glass_radius)
+    return Thresholds(area, point_area, cut_h, cut_r, dish_h, glass_fraction, glass_radius, glass_radii)
 
 
 def classify(f: ObjectFeatures, th: Thresholds) -> tuple[str, float]:

@@ -2,7 +2,8 @@
 
 Pure functions over data: the ground truth is given by the caller (class, colour and base-frame position of
 every object, e.g. from the world's referee at evaluation time only). A detection matches the nearest
-unmatched ground-truth object of the same colour within `max_distance` in the table plane (XY); a detection
+unmatched ground-truth object of the same colour (any colour for a detection of colour `unknown`) within
+`max_distance` in the table plane (XY); a detection
 without a partner is "spurious", an object without one is "missed".
 """
 
@@ -19,6 +20,7 @@ import numpy as np
 
 from skills.perception.geometry import ObjectFeatures
 from skills.perception.objects import CLASSES
+from skills.perception.standing import UNKNOWN
 
 MISSED = "missed"
 SPURIOUS = "spurious"
@@ -54,13 +56,14 @@ class Match:
 def match_detections(detections: Sequence, truth: Sequence[GroundTruthObject], max_distance: float = 0.08) -> Match:
     """Greedy nearest-first matching by XY distance of `centroid` to `position`, same colour only.
 
-    `detections` are ObjectInfo or ObjectFeatures (anything with `colour` and `centroid`).
+    `detections` are ObjectInfo or ObjectFeatures (anything with `colour` and `centroid`). A detection of colour
+    `unknown` (found by its geometry, of a colour the model does not know) may match an object of any colour.
     """
     cands = []
     for i, d in enumerate(detections):
         c = np.asarray(d.centroid, dtype=float)
         for j, t in enumerate(truth):
-            if d.colour != t.colour:
+            if d.colour != t.colour and d.colour != UNKNOWN:
                 continue
             dist = float(np.hypot(c[0] - t.position[0], c[1] - t.position[1]))
             if dist <= max_distance:

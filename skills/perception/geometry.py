@@ -37,6 +37,10 @@ class GeometryParams:
     min_points: int = 20
     max_points: int = 600  # PCA and extents on at most this many points (a regular subsample)
     height_percentile: float = 97.0
+    see_through_holes: float = 0.2  # an object with this share of its cells without depth ...
+    see_through_raised: float = 0.15  # ... and less than this share raised above the table is see-through: its
+    # depth on the table is the table seen through it (a translucent cup), not the object
+    raised_height: float = 0.003  # m above the table: a point of an object, not of the table
 
 
 @dataclass(frozen=True)
@@ -187,6 +191,9 @@ class ObjectFeatures:
     from_silhouette: bool
     mask: np.ndarray | None = field(default=None, repr=False)  # full-resolution mask cropped to bbox
     truncated: bool = False  # cut by the image border, the table region's edge or an ignored region
+    hue: str = ""  # of an object of a colour the model does not know (colour `unknown`): a basic colour name
+    rim_radius: float = 0.0  # measured from its silhouette with its foot in view: the radius its widest rows (a
+    # tumbler's rim) show at the range the foot gives (0 otherwise); training glasses teach `glass_radius` by it
 
     def vector(self) -> dict[str, float]:
         """The scalar features the classifier uses."""
@@ -266,6 +273,7 @@ def measure(
     params: GeometryParams,
     glass_radius: float | None = None,
     foot_hidden: Callable[[], bool] | None = None,
+    see_through: bool = False,
 ) -> ObjectFeatures:
     """3D features of one object from its mask and the frame's depth (`view`: the frame and its table).
 
@@ -273,6 +281,8 @@ def measure(
     (origin[0] + j * scale, origin[1] + i * scale), `scale` x `scale` of them; depth is read at that corner.
     `glass_radius` (the training glasses') places an object measured from its silhouette without depth points by
     its width when `foot_hidden()` says something stands in front of its bottom (asked only then; `_silhouette`).
+    `see_through`: the object is known to be see-through (its colour is): it is measured from its silhouette,
+    whatever depth is read through it.
     """
     plane = view.plane
     ox, oy = origin
@@ -298,6 +308,10 @@ def measure(
     tab = view.to_table(ox + xs * scale, oy + ys * scale, zv)  # (3, N)
     hz = tab[2]
     keep = (hz > -0.015) & (hz < params.max_object_height)
+    if see_through or n_mask - n_valid >= params.see_through_holes * n_mask:
+        up = keep & (hz > params.raised_height)
+        if see_through or n_valid * np.count_nonzero(up) < params.see_through_raised * n_mask * max(hz.size, 1):
+            keep = up  # see-through: what lies on the table is the table behind it
     n_keep = int(np.count_nonzero(keep))
     if n_keep >= params.min_points:
         cxy = (tab[:2] @ keep) / n_keep
@@ -309,7 +323,7 @@ def measure(
     n_object = round(n_valid * n_pts / n_sampled)  # valid points on the object, whole mask
     fraction = n_object / max(n_mask, 1)
 
-    if n_pts >= params.min_points and fraction >= params.min_depth_fraction:
+    if not see_through and n_pts >= params.min_points and fraction >= params.min_depth_fraction:
         top_k = int(params.height_percentile / 100.0 * (n_pts - 1))
         height = float(np.partition(tab[2], top_k)[top_k])
         if height > 0.01:
@@ -344,9 +358,10 @@ def measure(
         vecs_t = np.array([[ex, ey, 0.0], [-ey, ex, 0.0], [0.0, 0.0, 1.0]])
         vals = [l1, l2, lz]
         silhouette = False
+        rim_radius = 0.0
     else:
         raised = np.compress(tab[2] > 0.01, tab, axis=1)  # points on the object itself, not the table around it
-        (centroid, center_point, nearest, height, radius, ref_depth) = _silhouette(
+        (centroid, center_point, nearest, height, radius, ref_depth, rim_radius) = _silhouette(
             mask, origin, scale, view, raised, glass_radius, foot_hidden
         )
         vals = [radius * radius / 4.0, radius * radius / 4.0, height * height / 12.0]
@@ -378,6 +393,7 @@ def measure(
         size=size,
         depth=ref_depth,
         from_silhouette=silhouette,
+        rim_radius=float(rim_radius),
     )
 
 
@@ -453,13 +469,16 @@ def _silhouette(
                 px_, py_, r_pts = axis_of(points)
         if points is not None and (dbz >= 0 or math.hypot(px_ - bx, py_ - by) > SIL_AGREE):  # the foot is hidden
             bx, by, radius = px_, py_, r_pts
-    if points is None and known_radius is not None and foot_hidden is not None and foot_hidden():
-        # the widest rows are the ones seen whole (a tumbler's rim); the outline's centre lies on the axis
-        my, mx = np.nonzero(mask)
-        u = ox + float(mx.mean()) * scale + half
-        cx_, cy_, _ = ray(u, oy + float(my.mean()) * scale + half)
-        k = int(0.9 * (widths.size - 1))
-        depth_c = 2.0 * known_radius * _depth_per_diameter(view, u, float(np.partition(widths, k)[k]) * scale)
+    # the widest rows are the ones seen whole (a tumbler's rim); the outline's centre lies on the axis
+    my, mx = np.nonzero(mask)
+    u_c = ox + float(mx.mean()) * scale + half
+    cx_, cy_, _ = ray(u_c, oy + float(my.mean()) * scale + half)
+    k = int(0.9 * (widths.size - 1))
+    zpd_rim = _depth_per_diameter(view, u_c, float(np.partition(widths, k)[k]) * scale)
+    hidden = points is None and foot_hidden is not None and foot_hidden()
+    by_foot = points is None and dbz < 0 and not hidden
+    if hidden and known_radius is not None:
+        depth_c = 2.0 * known_radius * zpd_rim
         bx, by, radius = tx + depth_c * cx_, ty + depth_c * cy_, known_radius  # rays have unit optical depth
     # height: where the top ray passes closest to the vertical line through the far rim
     rx, ry = bx + radius * ax, by + radius * ay
@@ -482,7 +501,12 @@ def _silhouette(
     pts = np.array([[bx, by, h / 2], [bx + radius * gx / gn, by + radius * gy / gn, h / 2]])
     centroid, nearest = view.plane.to_base(pts)
     ref_depth = float((bx - tx) * m[2, 0] + (by - ty) * m[2, 1] + (h / 2 - tz) * m[2, 2])
-    return centroid, centroid.copy(), nearest, h, radius, ref_depth
+    rim = 0.0
+    if by_foot:  # the rim's radius at the range the foot gives: along the centre ray, where it passes the axis
+        dxy = math.hypot(cx_, cy_) or 1.0
+        depth_c = ((bx - tx) * cx_ + (by - ty) * cy_) / (dxy * dxy)
+        rim = max(depth_c, 0.0) / zpd_rim / 2.0
+    return centroid, centroid.copy(), nearest, h, radius, ref_depth, rim
 
 
 def _depth_per_diameter(view: CameraTable, u: float, width_px: float) -> float:

@@ -84,6 +84,7 @@ class PerceptionModel:
                 "dish_height": split(th.dish_height),
                 "glass_depth_fraction": split(th.glass_depth_fraction),
                 "glass_radius": None if th.glass_radius is None else _r(th.glass_radius),
+                "glass_radii": {c: _r(r) for c, r in th.glass_radii.items()},
             }
         return doc
 
@@ -312,6 +313,8 @@ def _thresholds(d, path, w: _Where) -> Thresholds:
         w.fail(path + ("area",), f"unknown classes {sorted(extra)}; the classes are {', '.join(CLASSES)}")
     gdf = d.get("glass_depth_fraction")
     radius = d.get("glass_radius")
+    radii_d = _mapping(d.get("glass_radii") or {}, path + ("glass_radii",), w)
+    radii = {str(c): _number(r, path + ("glass_radii", c), w, 0.001, 1.0) for c, r in radii_d.items()}
     return Thresholds(
         area,
         _split(_get(d, path + ("point_area",), w), path + ("point_area",), w),
@@ -320,6 +323,7 @@ def _thresholds(d, path, w: _Where) -> Thresholds:
         _split(_get(d, path + ("dish_height",), w), path + ("dish_height",), w),
         None if gdf is None else _split(gdf, path + ("glass_depth_fraction",), w),
         None if radius is None else _number(radius, path + ("glass_radius",), w, 0.001, 1.0),
+        radii,
     )
 
 

@@ -32,7 +32,9 @@ class ObjectInfo:
     - `priority`: the class's priority constant; `confidence` in [0, 1];
     - `mask` (optional): the instance mask cropped to `bbox` (bool, h x w);
     - `truncated`: the mask touches the image border, the edge of the searched table region or an ignored
-      region (e.g. the robot's own arm), so area, extent and PCA describe only the visible part.
+      region (e.g. the robot's own arm), so area, extent and PCA describe only the visible part;
+    - `colour` is `unknown` for an object found by its geometry whose colour the model does not know; `hue`
+      then names its colour roughly (red, yellow, ..., white, grey, black).
     """
 
     object_class: str
@@ -56,6 +58,7 @@ class ObjectInfo:
     confidence: float
     mask: np.ndarray | None = field(default=None, repr=False, compare=False)
     truncated: bool = False
+    hue: str = ""  # colour `unknown` (found by its geometry, of a colour the model does not know): a basic name
 
     def to_dict(self) -> dict:
         """A JSON-friendly summary (no mask)."""
@@ -80,4 +83,5 @@ class ObjectInfo:
             "priority": float(self.priority),
             "confidence": float(self.confidence),
             "truncated": bool(self.truncated),
+            "hue": self.hue,
         }

@@ -35,14 +35,23 @@ from skills.perception.geometry import (
 )
 from skills.perception.model import ModelError, PerceptionModel
 from skills.perception.objects import PRIORITY, ObjectInfo
-from skills.perception.segmentation import SegmentationParams, Segmenter, foot_hidden
+from skills.perception.segmentation import GeometryLabels, SegmentationParams, Segmenter, foot_hidden
+from skills.perception.standing import (
+    UNKNOWN,
+    StandingParams,
+    TableColour,
+    cell_map,
+    floating,
+    gate_labels,
+    hue_name,
+    supported,
+)
 
 if TYPE_CHECKING:  # only for annotations: the library needs no robot code at run time
     from robots.body import CameraFrame
 
 
 IGNORED = 255  # label of the pixels an ignore mask takes out (never a colour index)
-SEE_THROUGH_BRIGHT = 1.1  # a cell without depth brighter than this times the table (brightest channel) is a highlight
 
 
 class FrameError(ValueError):
@@ -98,9 +107,18 @@ class Perception:
         self.model = model if isinstance(model, PerceptionModel) else PerceptionModel.load(model)
         self.table_height = table_height
         names = self.model.colours.colour_names
-        self.segmenter = Segmenter(names, self.model.segmentation)
+        self.standing = StandingParams()
         see_through = self.model.colours.see_through_names
-        self._see_through = names.index(see_through[0]) + 1 if len(see_through) == 1 else None  # its label
+        glassy = {c.name for c in self.model.colours.colours if c.mode == "glass"}
+        # the labels of cells found by geometry only (raised, holes) follow the colours' labels
+        self.geometry_labels = GeometryLabels(
+            raised=len(names) + 1,
+            hole=len(names) + 2,
+            table=len(names) + 3,
+            see_through=frozenset(i + 1 for i, n in enumerate(names) if n in glassy),
+            clear=frozenset(names.index(n) + 1 for n in see_through),
+        )
+        self.segmenter = Segmenter(names + [UNKNOWN, UNKNOWN, "table"], self.model.segmentation)
         self.last_view: TableView | None = None
         self._rays: dict = {}
 
@@ -112,42 +130,16 @@ class Perception:
 
     def labels(self, frame: CameraFrame, view: TableView) -> np.ndarray:
         """Colour labels of the ROI at the mask resolution (white-balanced by the table colour)."""
+        return self._labels(frame, view)[0]
+
+    def _labels(self, frame: CameraFrame, view: TableView) -> tuple[np.ndarray, np.ndarray]:
+        """(labels, the cells' RGB they were computed from, before white balance)."""
         x0, y0, x1, y1 = view.roi
         s = self.model.segmentation.scale
         crop = frame.rgb[y0:y1, x0:x1]
         if s > 1:
             crop = cv2.resize(crop, ((x1 - x0) // s, (y1 - y0) // s), interpolation=cv2.INTER_NEAREST)
-        return self.model.colours.label_image(crop, self.model.colours.gains(view.table_rgb))
-
-    def label_see_through(self, labels: np.ndarray, frame: CameraFrame, view: TableView) -> None:
-        """Give the uncoloured cells of the table top without depth to the see-through colour (in place).
-
-        A clear glass shows the table through it, so under some lights no pixel of it falls in its colour range,
-        but it gives almost no depth (the Pumas rule, pumas_and_rulebook §1.2) where the bare table gives depth
-        everywhere. Holes thinner than `see_through_open` (depth edges) and cells brighter than the table (a
-        highlight on a glossy object, which blinds the depth sensor too) are left out. Only for a model with one
-        see-through colour (a hole does not tell several apart).
-        """
-        if self._see_through is None or view.outline_px is None:
-            return
-        x0, y0 = view.roi[:2]
-        s = self.model.segmentation.scale
-        h, w = labels.shape
-        hole = np.zeros((h, w), dtype=np.uint8)
-        cv2.fillConvexPoly(hole, np.round((view.outline_px - (x0, y0)) / s).astype(np.int32), 1)
-        hole &= labels == 0
-        hole &= ~(frame.depth[y0 : y0 + h * s : s, x0 : x0 + w * s : s] > 0)  # at the cells' corners; NaN: none
-        k = self.model.segmentation.see_through_open
-        if k > 1:
-            hole = cv2.morphologyEx(hole, cv2.MORPH_OPEN, np.ones((k, k), np.uint8))
-        cells = cv2.findNonZero(hole)
-        if cells is None:
-            return
-        xs, ys = cells.reshape(-1, 2).T
-        if view.table_rgb is not None:  # brighter than the table: a highlight, which blinds the depth sensor too
-            dull = frame.rgb[y0 + ys * s, x0 + xs * s].max(axis=1) <= SEE_THROUGH_BRIGHT * view.table_rgb.max()
-            xs, ys = xs[dull], ys[dull]
-        labels[ys, xs] = self._see_through
+        return self.model.colours.label_image(crop, self.model.colours.gains(view.table_rgb)), crop
 
     def features(self, frame: CameraFrame, ignore_mask: np.ndarray | None = None) -> list[ObjectFeatures]:
         """Segment the frame and measure every object (no classification): the training input.
@@ -163,9 +155,18 @@ class Perception:
         x0, y0, x1, y1 = view.roi
         if x1 - x0 < 2 or y1 - y0 < 2:
             return []
-        labels = self.labels(frame, view)
-        self.label_see_through(labels, frame, view)
+        labels, rgb_cells = self._labels(frame, view)
         s = self.model.segmentation.scale
+        plane = view.plane
+        geo = CameraTable(frame, plane)
+        cells = cell_map(
+            frame, view, geo, view.roi, labels.shape, s, self.model.geometry.max_object_height, self.standing
+        )
+        table_colour = None
+        if view.table_pixels[0].size >= 8:
+            table_colour = TableColour(frame.rgb[view.table_pixels])
+        geometry = self.geometry_labels
+        gate_labels(labels, rgb_cells, cells, table_colour, geometry, self.standing)
         ignored = _label_mask(ignore_mask, view.roi, s) if ignore_mask is not None else None
         if ignored is not None:
             labels[ignored] = IGNORED
@@ -173,9 +174,6 @@ class Perception:
         th = self.model.thresholds
         sp = self.model.segmentation
         a_lo, a_hi = th.area_bounds() if th is not None else (sp.min_area, sp.max_area)
-        glass_radius = th.glass_radius if th is not None else None
-        plane = view.plane
-        geo = CameraTable(frame, plane)
         depth = frame.depth
 
         def bare_table(my: np.ndarray, mx: np.ndarray) -> np.ndarray:
@@ -187,7 +185,30 @@ class Perception:
             return out
 
         out = []
-        for inst in self.segmenter.segment(labels, bare_table):
+        gains = self.model.colours.gains(view.table_rgb)
+
+        in_front = labels.copy()  # what may hide a glass's foot: an object's label, not a hole (a glass's cells)
+        in_front[(labels == geometry.hole) | (labels == geometry.table)] = 0
+
+        def chroma(inst) -> np.ndarray:  # mean chromaticity of an instance's own cells
+            x, y, w, h = inst.box
+            px = rgb_cells[y : y + h, x : x + w][inst.mask].astype(np.float32).mean(axis=0)
+            return px / max(float(px.sum()), 1.0)
+
+        def alike(part, coloured) -> bool:  # a raised part of the object's own hue (a shadowed side)
+            return float(np.abs(chroma(part) - chroma(coloured)).max()) < self.standing.part_chroma
+
+        for inst in self.segmenter.segment(labels, bare_table, geometry, cells.raised, alike):
+            if not supported(inst.mask, inst.box, cells, self.standing):
+                continue  # nothing stands there: the table's edge, a shadow, a patch of table-like colour
+            if inst.label == geometry.hole and geometry.clear:
+                self._name_see_through(inst, rgb_cells, gains)
+            if (
+                inst.label == geometry.raised
+                and floating(inst, cells, self.standing)
+                and not foot_hidden(inst, in_front)
+            ):
+                continue  # found by its geometry, but held above the table: the robot's own hand, say
             mask, ox, oy = inst.mask, x0 + inst.box[0] * s, y0 + inst.box[1] * s
             # depth-dependent area check, with the table depth under the middle of the box
             z_ref = geo.table_depth(ox + mask.shape[1] * s / 2, oy + mask.shape[0] * s / 2)
@@ -200,15 +221,34 @@ class Perception:
                 s,
                 geo,
                 self.model.geometry,
-                glass_radius,
-                partial(foot_hidden, inst, labels),
+                th.radius_of(inst.colour) if th is not None else None,
+                partial(foot_hidden, inst, in_front),
+                see_through=inst.label in geometry.clear,
             )
             if not view.on_table(f.center_point):
                 continue
             f.mask = _full_mask(mask, s)
             f.truncated = _touches_edge(inst.box, mask, ignored, view.roi, s, frame.rgb.shape[:2])
+            if inst.label in (geometry.raised, geometry.hole):
+                bx, by, bw, bh = inst.box
+                mean = rgb_cells[by : by + bh, bx : bx + bw][mask].mean(axis=0)
+                f.hue = hue_name(mean if gains is None else mean * gains)
             out.append(f)
         return out
+
+    def _name_see_through(self, inst, rgb_cells: np.ndarray, gains: np.ndarray | None) -> None:
+        """An object found by its missing depth alone is of the model's see-through colour (in place); of several,
+        the one whose training pixels its mean colour is nearest."""
+        names = self.model.colours.colour_names
+        clear = sorted(self.geometry_labels.clear)
+        best = clear[0]
+        if len(clear) > 1:
+            x, y, w, h = inst.box
+            mean = rgb_cells[y : y + h, x : x + w][inst.mask].mean(axis=0)
+            mean = mean if gains is None else np.clip(mean * gains, 0, 255)
+            entries = [c for c in self.model.colours.colours if names.index(c.name) + 1 in clear]
+            best = names.index(min(entries, key=lambda c: float(c.distance(mean[None, :])[0])).name) + 1
+        inst.colour, inst.label = names[best - 1], best
 
     # --- the entry point ---------------------------------------------------------------------------------------
 
@@ -321,18 +361,55 @@ def training_sample(
     frame, masks: dict[str, np.ndarray], gp: GeometryParams | None = None, table_height: float | None = None
 ) -> ColourSample:
     """A colour-training sample from a rendered frame and its per-colour masks (keys `colour` or
-    `colour/mode`), with the table pixels the pipeline itself finds as the white-balance reference."""
+    `colour/mode`), with the table pixels the pipeline itself finds as the white-balance reference.
+
+    The colours must be told apart from what the pipeline looks at, the table top and what stands on it: the
+    background to reject is the table's image region (its outline on the table, raised by the tallest object)
+    outside the masks. The wall and the floor beyond the table never reach the segmentation (their depth is not
+    over the table), so ranges tightened against them would only lose object pixels."""
     check_frame(frame)
+    gp = gp or GeometryParams()
     view = find_table(frame, gp, None, table_height)
-    table = None
+    table = background = None
     if view.plane is not None and view.table_pixels[0].size:
-        table = np.zeros(frame.rgb.shape[:2], dtype=bool)
-        table[view.table_pixels] = True
-        union = np.zeros_like(table)
+        union = np.zeros(frame.rgb.shape[:2], dtype=bool)
         for m in masks.values():
             union |= np.asarray(m, dtype=bool)
+        table = np.zeros(frame.rgb.shape[:2], dtype=bool)
+        table[view.table_pixels] = True
         table &= ~union
-    return ColourSample(frame.rgb, masks, table=table, source=f"frame@{getattr(frame, 'stamp', 0.0)}")
+        region = _table_region(frame, view, gp)
+        if region is not None:
+            background = region & ~union
+    return ColourSample(
+        frame.rgb, masks, background=background, table=table, source=f"frame@{getattr(frame, 'stamp', 0.0)}"
+    )
+
+
+def _table_region(frame, view: TableView, gp: GeometryParams) -> np.ndarray | None:
+    """HxW bool: the table top's outline in the image and the same outline raised by the tallest object (their
+    convex hull): where objects standing on the table can appear."""
+    if view.plane is None or view.outline is None:
+        return None
+    corners = view.outline.reshape(-1, 2).astype(float)
+    n = corners.shape[0]
+    ring = np.zeros((3, 2 * n))
+    ring[:2, :n] = corners.T
+    ring[:2, n:] = corners.T
+    ring[2, n:] = gp.max_object_height
+    pose = np.asarray(frame.camera_pose, dtype=float)
+    rot, eye = pose[:3, :3], pose[:3, 3]
+    cam = rot.T @ (view.plane.rotation @ ring + (view.plane.origin - eye)[:, None])
+    front = cam[2] > 0.05
+    if np.count_nonzero(front) < 3:
+        return None
+    k = frame.intrinsics
+    uv = np.column_stack([k.fx * cam[0, front] / cam[2, front] + k.cx, k.fy * cam[1, front] / cam[2, front] + k.cy])
+    h, w = frame.rgb.shape[:2]
+    uv = np.clip(uv, -4 * w, 4 * w)
+    out = np.zeros((h, w), dtype=np.uint8)
+    cv2.fillConvexPoly(out, cv2.convexHull(np.round(uv).astype(np.int32)), 1)
+    return out.view(bool)
 
 
 def _full_mask(mask: np.ndarray, s: int) -> np.ndarray:
@@ -405,4 +482,5 @@ def to_object_info(f: ObjectFeatures, object_class: str, confidence: float) -> O
         confidence=confidence,
         mask=f.mask,
         truncated=f.truncated,
+        hue=f.hue,
     )

@@ -14,10 +14,14 @@ objects of the same colour stay one instance.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
+OBJECT_PIXELS = 6  # times min_pixels: a raised part this large could be an object of its own
+SOLID_SHARE = 0.15  # an instance this much raised stands out of the table: it is not seen through
 
 
 @dataclass(frozen=True)
@@ -31,8 +35,8 @@ class SegmentationParams:
     join_gap: int = 4  # hulls of one colour closer than this (px) are one object broken by a highlight
     enclosed_fraction: float = 0.8  # a blob whose ring lies this much inside another object's hull merges
     blend_fraction: float = 0.35  # ... or inside several hulls, when at most this size of the main container
-    see_through_open: int = 3  # opening (px) of the depth holes given to a see-through colour: thinner holes are
-    # depth edges, not a glass
+    see_through_open: int = 3  # opening (px) of the cells found by geometry alone (raised cells no colour claims,
+    # holes in the table's depth): thinner ones are depth edges, not an object
     roi_margin: int = 8  # px (full resolution) around the table region
     min_area: float = 3e-4  # m^2: objects outside [min_area, max_area] are dropped while no thresholds are
     max_area: float = 0.25  # learnt (after that the class area ranges set the bounds)
@@ -52,6 +56,37 @@ class Instance:
     def __post_init__(self) -> None:
         if self.pixels < 0:
             self.pixels = int(np.count_nonzero(self.mask))
+
+
+@dataclass(frozen=True)
+class GeometryLabels:
+    """The labels a geometric stage adds to a label image, and how they go with the colours' labels.
+
+    `raised`: raised cells no colour claims; `hole`: cells of the table top without depth (and not a highlight)
+    no colour claims; `table`: the bare table (flat cells of the table's colour, or far from anything raised),
+    which an opaque object's hull does not take. `see_through`: the colour labels with a see-through entry
+    (their objects show holes); `clear`: those that are see-through only (a clear glass: its few raised cells
+    are not its own).
+    """
+
+    raised: int
+    hole: int
+    table: int
+    see_through: frozenset[int] = frozenset()
+    clear: frozenset[int] = frozenset()
+
+    def free_for(self, lab: int) -> tuple[int, ...]:
+        """The labels a hull of colour `lab` takes like uncoloured cells: raised cells; for a see-through colour
+        also holes and the bare table (seen through it)."""
+        return (0, self.raised, self.hole, self.table) if lab in self.see_through else (0, self.raised)
+
+    def may_join(self, part: int, coloured: int, solid: bool = True) -> bool:
+        """Whether a left-over instance of geometry label `part` may join a touching instance of colour
+        `coloured` (`solid`: that instance stands out of the table, it is not seen through): raised parts an
+        object that is not clear, holes a see-through one."""
+        if part == self.hole:
+            return coloured in self.see_through and not solid
+        return coloured not in self.clear
 
 
 def foot_hidden(inst: Instance, labels: np.ndarray, rows: int = 3) -> bool:
@@ -80,52 +115,139 @@ class Segmenter:
         self._close = _kernel(params.close_kernel)
         self._dilate = _kernel(params.dilate_kernel)
 
-    def segment(self, labels: np.ndarray, bare_table=None) -> list[Instance]:
+    def segment(
+        self,
+        labels: np.ndarray,
+        bare_table=None,
+        geometry: GeometryLabels | None = None,
+        solid: np.ndarray | None = None,
+        alike: Callable[[Instance, Instance], bool] | None = None,
+    ) -> list[Instance]:
         """Instances of every colour present in `labels` (uint8, 0 = no colour).
 
         `bare_table(ys, xs) -> bool array`, when given, says which label-image pixels show the bare table (valid
         depth on the plane); two parts of one colour separated by no colour and no bare table (a highlight cut
         across an object: bright, and often without depth) are then joined into one object.
+
+        `geometry` names the labels of cells found by their geometry alone (no colour claims them): raised cells
+        and holes in the table's depth. A coloured object's hull takes raised cells as it takes uncoloured ones,
+        holes only when the colour is see-through (an opaque object has depth). What is left over, opened by
+        `see_through_open` so that slivers at depth edges go, is segmented last; each such instance joins the
+        coloured instance it touches most (a part of that object its colour ranges missed: a shadowed side, the
+        holes of a translucent cup) when it may (`GeometryLabels.may_join`; `solid`, the raised cells, tells an
+        opaque object from a see-through one); a raised part as large as an object stays apart unless
+        `alike(part, coloured)` says it looks like that object (a shadowed side, not a neighbour of a colour the
+        model does not know); one touching none stays an instance of its geometry label.
         """
+        p = self.params
+        out: list[Instance] = []
+        extra = () if geometry is None else (geometry.raised, geometry.hole, geometry.table)
+        for lab in range(1, len(self.names) + 1):
+            if lab not in extra:
+                out += self._colour_instances(labels, lab, bare_table, geometry)
+        out = self._merge_enclosed(out, labels.shape)
+        if geometry is not None:
+            found = []
+            opening = _kernel(p.see_through_open)
+            for lab in extra[:2]:
+                rest = cv2.compare(labels, lab, cv2.CMP_EQ)
+                for inst in out:  # what the coloured objects took is theirs
+                    x, y, w, h = inst.box
+                    rest[y : y + h, x : x + w][inst.mask] = 0
+                if opening is not None:
+                    rest = cv2.morphologyEx(rest, cv2.MORPH_OPEN, opening)
+                if cv2.countNonZero(rest) >= p.min_pixels:
+                    own = np.where((labels == lab) & (rest == 0), 0, labels).astype(labels.dtype)
+                    found += self._colour_instances(own, lab, None, None)
+            out = self._attach(out, found, geometry, solid, alike)
+        return self._unshare(out, labels.shape)
+
+    def _colour_instances(
+        self, labels: np.ndarray, lab: int, bare_table, geometry: GeometryLabels | None
+    ) -> list[Instance]:
+        """The instances of one colour label: closing, dilation, components, hulls (see the module docstring)."""
         p = self.params
         out: list[Instance] = []
         pad = p.close_kernel + p.dilate_kernel
         H, W = labels.shape
-        for lab in range(1, len(self.names) + 1):
-            raw = cv2.compare(labels, lab, cv2.CMP_EQ)  # 255 where the label is lab
-            if cv2.countNonZero(raw) < p.min_pixels:
+        raw = cv2.compare(labels, lab, cv2.CMP_EQ)  # 255 where the label is lab
+        if cv2.countNonZero(raw) < p.min_pixels:
+            return out
+        bx, by, bw, bh = cv2.boundingRect(raw)
+        x0, y0 = max(bx - pad, 0), max(by - pad, 0)
+        x1, y1 = min(bx + bw + pad, W), min(by + bh + pad, H)
+        mask = raw[y0:y1, x0:x1]
+        if self._close is not None:
+            mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self._close)
+        if self._dilate is not None:
+            mask = cv2.dilate(mask, self._dilate)
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE, offset=(x0, y0))
+        hulls = []
+        for c in contours:
+            # pixel count of the blob ~ polygon area + half its perimeter + 1 (Pick)
+            if len(c) < 2 or cv2.contourArea(c) + cv2.arcLength(c, True) / 2 + 1 < p.min_pixels:
                 continue
-            bx, by, bw, bh = cv2.boundingRect(raw)
-            x0, y0 = max(bx - pad, 0), max(by - pad, 0)
-            x1, y1 = min(bx + bw + pad, W), min(by + bh + pad, H)
-            mask = raw[y0:y1, x0:x1]
-            if self._close is not None:
-                mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, self._close)
-            if self._dilate is not None:
-                mask = cv2.dilate(mask, self._dilate)
-            contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE, offset=(x0, y0))
-            hulls = []
-            for c in contours:
-                # pixel count of the blob ~ polygon area + half its perimeter + 1 (Pick)
-                if len(c) < 2 or cv2.contourArea(c) + cv2.arcLength(c, True) / 2 + 1 < p.min_pixels:
+            hulls.append(cv2.convexHull(c))
+        free_labels = (0,) if geometry is None else geometry.free_for(lab)
+        free_lut = np.zeros(256, dtype=bool)
+        free_lut[list(free_labels)] = True
+        for hull in self._group_hulls(hulls, labels, p.join_gap, bare_table, free_labels):
+            x, y, w, h = cv2.boundingRect(hull)
+            filled = np.zeros((h, w), dtype=np.uint8)
+            cv2.fillConvexPoly(filled, hull - np.array([x, y], dtype=hull.dtype), 1)
+            if self._dilate is not None:  # the dilation joined the pieces; take it back off the outline
+                filled = cv2.erode(filled, self._dilate, borderType=cv2.BORDER_CONSTANT, borderValue=0)
+            crop = labels[y : y + h, x : x + w]
+            own = crop == lab
+            fill = filled.astype(bool)
+            if np.count_nonzero(own & fill) < p.min_pixels:  # specks grown by the closing
+                continue
+            free = free_lut[crop] if len(free_labels) > 1 else crop == 0
+            inst = _main_pieces(fill & (own | free), p.min_pixels)
+            n_px = int(np.count_nonzero(inst))
+            if n_px >= p.min_pixels:
+                out.append(Instance(int(lab), self.names[lab - 1], (x, y, w, h), inst, fill, n_px))
+        return out
+
+    def _attach(
+        self,
+        coloured: list[Instance],
+        found: list[Instance],
+        geometry: GeometryLabels,
+        solid: np.ndarray | None,
+        alike: Callable[[Instance, Instance], bool] | None,
+    ) -> list[Instance]:
+        """Give each geometry-only instance to the coloured instance it touches most, if it may join that one
+        (`GeometryLabels.may_join`); otherwise, or touching none, it is an object of its own."""
+        alone = []
+        for a in found:
+            x, y, w, h = a.box
+            x0, y0, x1, y1 = x - 1, y - 1, x + w + 1, y + h + 1
+            grown = np.zeros((h + 2, w + 2), dtype=np.uint8)
+            grown[1:-1, 1:-1] = a.mask
+            grown = cv2.dilate(grown, np.ones((3, 3), np.uint8)).view(bool)
+            best, best_n = None, 0
+            for b in coloured:
+                bx, by, bw, bh = b.box
+                ox0, oy0, ox1, oy1 = max(bx, x0), max(by, y0), min(bx + bw, x1), min(by + bh, y1)
+                if ox1 <= ox0 or oy1 <= oy0:
                     continue
-                hulls.append(cv2.convexHull(c))
-            for hull in self._group_hulls(hulls, labels, p.join_gap, bare_table):
-                x, y, w, h = cv2.boundingRect(hull)
-                filled = np.zeros((h, w), dtype=np.uint8)
-                cv2.fillConvexPoly(filled, hull - np.array([x, y], dtype=hull.dtype), 1)
-                if self._dilate is not None:  # the dilation joined the pieces; take it back off the outline
-                    filled = cv2.erode(filled, self._dilate, borderType=cv2.BORDER_CONSTANT, borderValue=0)
-                crop = labels[y : y + h, x : x + w]
-                own = crop == lab
-                fill = filled.astype(bool)
-                if np.count_nonzero(own & fill) < p.min_pixels:  # specks grown by the closing
-                    continue
-                inst = fill & (own | (crop == 0))
-                n_px = int(np.count_nonzero(inst))
-                if n_px >= p.min_pixels:
-                    out.append(Instance(int(lab), self.names[lab - 1], (x, y, w, h), inst, fill, n_px))
-        return self._unshare(self._merge_enclosed(out, labels.shape), labels.shape)
+                mine = grown[oy0 - y0 : oy1 - y0, ox0 - x0 : ox1 - x0]
+                n = int(np.count_nonzero(mine & b.mask[oy0 - by : oy1 - by, ox0 - bx : ox1 - bx]))
+                if n > best_n:
+                    best, best_n = b, n
+            opaque = True
+            if best is not None and solid is not None:
+                bx, by, bw, bh = best.box
+                up = np.count_nonzero(solid[by : by + bh, bx : bx + bw] & best.mask)
+                opaque = up >= SOLID_SHARE * max(best.pixels, 1)
+            big = a.label == geometry.raised and a.pixels >= OBJECT_PIXELS * self.params.min_pixels
+            apart = big and alike is not None and not alike(a, best) if best is not None else True
+            if best is None or apart or not geometry.may_join(a.label, best.label, opaque):
+                alone.append(a)
+            else:
+                _join(best, a)
+        return coloured + alone
 
     @staticmethod
     def _unshare(instances: list[Instance], shape: tuple[int, int]) -> list[Instance]:
@@ -149,9 +271,11 @@ class Segmenter:
         return [inst for inst in instances if inst.pixels > 0]
 
     @staticmethod
-    def _group_hulls(hulls: list[np.ndarray], labels: np.ndarray, gap: int, bare_table=None) -> list[np.ndarray]:
+    def _group_hulls(
+        hulls: list[np.ndarray], labels: np.ndarray, gap: int, bare_table=None, free_labels: tuple[int, ...] = (0,)
+    ) -> list[np.ndarray]:
         """Join hulls of one colour that are less than `gap` px apart, or bridged by pixels that are neither
-        another colour nor the bare table."""
+        another colour nor the bare table (the labels `free_labels` count as no colour)."""
         if len(hulls) < 2:
             return hulls
         n = len(hulls)
@@ -164,27 +288,32 @@ class Segmenter:
             return i
 
         rects = [cv2.boundingRect(h) for h in hulls]
+        free_lut = np.zeros(256, dtype=bool)
+        free_lut[list(free_labels)] = True
         for i in range(n):
             for j in range(i + 1, n):
                 if root(i) == root(j):
                     continue
                 (xi, yi, wi, hi), (xj, yj, wj, hj) = rects[i], rects[j]
-                x0, y0 = min(xi, xj), min(yi, yj)
-                x1, y1 = max(xi + wi, xj + wj), max(yi + hi, yj + hj)
                 dx = max(xi, xj) - min(xi + wi, xj + wj)
                 dy = max(yi, yj) - min(yi + hi, yj + hj)
-                if max(dx, dy) > 4 * gap + 40:
+                close = max(dx, dy) <= gap  # their boxes are: the hulls may be
+                if not close and (bare_table is None or max(dx, dy) > 4 * gap + 40):
                     continue
+                x0, y0 = min(xi, xj), min(yi, yj)
+                x1, y1 = max(xi + wi, xj + wj), max(yi + hi, yj + hj)
                 off = np.array([x0, y0], dtype=hulls[i].dtype)
                 both = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
                 cv2.fillConvexPoly(both, hulls[i] - off, 1)
                 cv2.fillConvexPoly(both, hulls[j] - off, 2)
-                near = cv2.dilate((both == 1).view(np.uint8), np.ones((2 * gap + 1, 2 * gap + 1), np.uint8))
-                if np.any(near.astype(bool) & (both == 2)):
-                    parent[root(j)] = root(i)
-                    continue
+                if close:
+                    near = cv2.dilate((both == 1).view(np.uint8), np.ones((2 * gap + 1, 2 * gap + 1), np.uint8))
+                    if np.any(near.astype(bool) & (both == 2)):
+                        parent[root(j)] = root(i)
+                        continue
                 if bare_table is None:
                     continue
+                # two parts with no colour between them and no bare table: one object cut by a highlight
                 bridge = np.zeros_like(both)
                 cv2.fillConvexPoly(bridge, cv2.convexHull(np.concatenate([hulls[i], hulls[j]])) - off, 1)
                 by, bx = np.nonzero(bridge.astype(bool) & (both == 0))
@@ -194,7 +323,7 @@ class Segmenter:
                 if by.size > 400:
                     pick = np.linspace(0, by.size - 1, 400).astype(int)
                     by, bx = by[pick], bx[pick]
-                free = labels[by + y0, bx + x0] == 0
+                free = free_lut[labels[by + y0, bx + x0]]
                 if free.mean() < 0.7:
                     continue
                 if np.mean(bare_table(by[free] + y0, bx[free] + x0)) < 0.3:
@@ -263,17 +392,38 @@ class Segmenter:
             if not (alone or blend):
                 continue
             b = instances[best]
-            bx, by, bw, bh = b.box
-            nx0, ny0 = min(x, bx), min(y, by)
-            nx1, ny1 = max(x + w, bx + bw), max(y + h, by + bh)
-            mask = np.zeros((ny1 - ny0, nx1 - nx0), dtype=bool)
-            hull = np.zeros_like(mask)
-            mask[by - ny0 : by - ny0 + bh, bx - nx0 : bx - nx0 + bw] = b.mask
-            hull[by - ny0 : by - ny0 + bh, bx - nx0 : bx - nx0 + bw] = b.hull
-            mask[y - ny0 : y - ny0 + h, x - nx0 : x - nx0 + w] |= a.mask
-            hull[y - ny0 : y - ny0 + h, x - nx0 : x - nx0 + w] |= a.hull
-            b.box, b.mask, b.hull = (nx0, ny0, nx1 - nx0, ny1 - ny0), mask, hull
-            b.pixels = int(np.count_nonzero(mask))
+            _join(b, a)
             boxes[best] = b.box
             alive[i] = False
         return [inst for inst, ok in zip(instances, alive, strict=True) if ok]
+
+
+def _join(b: Instance, a: Instance) -> None:
+    """Merge instance `a` into `b` (in place): masks and hulls united on the union of their boxes."""
+    x, y, w, h = a.box
+    bx, by, bw, bh = b.box
+    nx0, ny0 = min(x, bx), min(y, by)
+    nx1, ny1 = max(x + w, bx + bw), max(y + h, by + bh)
+    mask = np.zeros((ny1 - ny0, nx1 - nx0), dtype=bool)
+    hull = np.zeros_like(mask)
+    mask[by - ny0 : by - ny0 + bh, bx - nx0 : bx - nx0 + bw] = b.mask
+    hull[by - ny0 : by - ny0 + bh, bx - nx0 : bx - nx0 + bw] = b.hull
+    mask[y - ny0 : y - ny0 + h, x - nx0 : x - nx0 + w] |= a.mask
+    hull[y - ny0 : y - ny0 + h, x - nx0 : x - nx0 + w] |= a.hull
+    b.box, b.mask, b.hull = (nx0, ny0, nx1 - nx0, ny1 - ny0), mask, hull
+    b.pixels = int(np.count_nonzero(mask))
+
+
+def _main_pieces(mask: np.ndarray, min_pixels: int, share: float = 0.15) -> np.ndarray:
+    """The pieces of a hull's mask that belong to its object: the largest piece (cells at most one apart) and those
+    at least `share` of its size. Specks of the colour on a neighbouring object (a shaded side taken for black),
+    joined to the hull by the closing, are left out."""
+    m8 = mask.view(np.uint8)
+    n, lab = cv2.connectedComponents(cv2.dilate(m8, np.ones((3, 3), np.uint8)), connectivity=8)  # 1-cell gaps
+    if n <= 2:
+        return mask
+    sizes = np.bincount(lab[mask], minlength=n)[1:]
+    keep = sizes >= max(share * sizes.max(), min_pixels)
+    if keep.all():
+        return mask
+    return mask & np.concatenate([[False], keep])[lab]
