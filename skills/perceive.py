@@ -33,6 +33,9 @@ from skills.tabletop import on_table, to_record
 
 _PERCEPTION_KEY = "perception_models"
 _SELF_FILTER_KEY = "self_filters"
+MODEL_KEY = "perception_model"  # SkillContext.shared: the run's model (`dishwasher run --perception-model`)
+UNKNOWN_KEY = "perception_unknown_colours"  # SkillContext.shared: objects seen in colours the model does not know
+UNKNOWN = "unknown"  # the colour perception gives an object it found by its geometry only
 _MOSAIC_WIDTH = 1920  # px: a scan's views side by side are scaled down to this width at most
 
 
@@ -49,6 +52,33 @@ def load_perception(shared: dict, model: str, table_height: float | None = None)
         except Exception as exc:  # a bad model name or file: a clear FAILURE, not a traceback
             raise Abort(f"cannot load perception model {model!r}: {exc}") from exc
     return cache[model]
+
+
+def note_unknown(shared: dict, records: list[dict]) -> None:
+    """Remember the objects of colours the model does not know that one look (all views of a scan) found: per
+    hue, the most any one look saw (the objects of a table are seen again and again, and move when picked)."""
+    hues: dict[str, int] = {}
+    for rec in records:
+        if rec["colour"] == UNKNOWN:
+            hue = str(rec.get("hue") or "?")
+            hues[hue] = hues.get(hue, 0) + 1
+    most = shared.setdefault(UNKNOWN_KEY, {})
+    for hue, n in hues.items():
+        most[hue] = max(most.get(hue, 0), n)
+
+
+def unknown_colour_warnings(shared: dict, model: str | None = None) -> list[str]:
+    """The run's warning about objects of colours the perception model does not know ([] when there were none)."""
+    most = shared.get(UNKNOWN_KEY) or {}
+    if not most:
+        return []
+    which = ", ".join(f"{h} x{n}" if n > 1 else h for h, n in sorted(most.items()))
+    name = f" {model}" if model else ""
+    return [
+        f"perception saw {sum(most.values())} object(s) in colours the model{name} does not know ({which}): "
+        "found and classified by their shape alone; train a model for this object set (--perception-model "
+        "auto, or dishwasher train-perception)"
+    ]
 
 
 def annotate(perception: Any, frame, detections: list) -> Any:
@@ -88,11 +118,11 @@ def _inside(point, rec: dict, margin: float) -> bool:
 
 
 def same_object(a: dict, b: dict, distance: float, margin: float) -> bool:
-    """Whether two records of different views show one object: the same colour, and centroids closer than
-    `distance` (XY) or the centroid of one inside the other's box grown by `margin` (a part of an object seen
-    cut by the image border lies inside the box of the whole object). The class is not compared: a cut view
-    often has the wrong one."""
-    if a["colour"] != b["colour"]:
+    """Whether two records of different views show one object: the same colour (`unknown`, an object found by
+    its geometry, goes with any), and centroids closer than `distance` (XY) or the centroid of one inside the
+    other's box grown by `margin` (a part of an object seen cut by the image border lies inside the box of the
+    whole object). The class is not compared: a cut view often has the wrong one."""
+    if a["colour"] != b["colour"] and UNKNOWN not in (a["colour"], b["colour"]):
         return False
     if np.linalg.norm(np.asarray(a["centroid"][:2]) - np.asarray(b["centroid"][:2])) < distance:
         return True
@@ -101,15 +131,16 @@ def same_object(a: dict, b: dict, distance: float, margin: float) -> bool:
 
 def merge_views(kept: list[dict], new: list[dict], frame, distance: float, margin: float = 0.02) -> list[dict]:
     """Detections of several frames as one list. Records of one object (`same_object`) become the one seen best:
-    whole rather than truncated, then nearer its image's centre. `views` counts the views that saw it."""
+    whole rather than truncated, of a known colour rather than `unknown`, then nearer its image's centre.
+    `views` counts the views that saw it."""
     k = frame.intrinsics
     centre = np.array([k.cx, k.cy])
 
     def off_centre(rec: dict) -> float:
         return float(np.linalg.norm(np.asarray(rec["centroid_px"]) - centre)) / max(k.width, 1)
 
-    def rank(rec: dict) -> tuple[bool, float]:
-        return bool(rec.get("truncated", False)), float(rec.get("view_offset", np.inf))
+    def rank(rec: dict) -> tuple[bool, bool, float]:
+        return bool(rec.get("truncated", False)), rec["colour"] == UNKNOWN, float(rec.get("view_offset", np.inf))
 
     out = list(kept)
     for rec in new:
@@ -168,8 +199,11 @@ class LooksAtTable(ActionSkill):
     Params = PerceptionParams
 
     def model_name(self) -> str:
-        """The perception model to use: the `model` parameter, else the robot camera's (its profile)."""
-        return self.params.model or str(self.robot.profile.camera.perception_model)
+        """The perception model to use: the `model` parameter, else the run's (`--perception-model`, in
+        `SkillContext.shared`), else the robot camera's (its profile)."""
+        return (
+            self.params.model or self.context.shared.get(MODEL_KEY) or str(self.robot.profile.camera.perception_model)
+        )
 
     def take_frame(self) -> Generator[Any, Any, Any]:
         """Yield until the camera delivers a frame; returns (frame, odometry at capture)."""
@@ -300,6 +334,7 @@ class PerceiveTable(LooksAtTable):
             dict(r, confidence=float(r["confidence"]) * prm.truncated_confidence) if r.get("truncated") else r
             for r in records
         ]
+        note_unknown(self.context.shared, records)
         summary = ", ".join(f"{r['colour']} {r['class']}" for r in records) or "nothing"
         if shown:
             image = shown[0][0] if len(shown) == 1 else mosaic([im for im, _ in shown], [t for _, t in shown])

@@ -6,6 +6,7 @@ moment. A record is a plain dict (JSON-friendly apart from `info`), the value of
 and of `/task/target`:
 
     class, colour, confidence, priority        as perception gave them
+    hue                                        of colour `unknown` (found by its geometry): a basic colour name
     centroid, center, nearest                  map-frame points [x, y, z]
     axis                                       map-frame unit vector [x, y] of the principal axis (table plane)
     size, height                               extents along the table-frame axes, height above the table top
@@ -83,6 +84,7 @@ def to_record(info, odom: Pose2D, stamp: float = 0.0, key_cell: float = 0.15) ->
     return {
         "class": str(info.object_class),
         "colour": str(info.colour),
+        "hue": str(getattr(info, "hue", "") or ""),
         "confidence": float(info.confidence),
         "priority": float(info.priority),
         "centroid": centroid.tolist(),

@@ -38,6 +38,19 @@ def add_world_options(p: argparse.ArgumentParser, out_default: str | None = "run
     p.add_argument("--out", metavar="DIR", default=out_default, help=f"output folder (default: {out_default})")
 
 
+def add_perception_option(p: argparse.ArgumentParser) -> None:
+    """--perception-model PATH|NAME|auto, for the commands that run trials (`run`, `evaluate`)."""
+    p.add_argument(
+        "--perception-model",
+        dest="perception_model",
+        default=None,
+        metavar="PATH|NAME|auto",
+        help="perception model for every look at the table: a model file, a name in skills/perception/models, or "
+        "auto (trained for the trial's scenario from 4 rendered scenes at seeds the trials do not use, cached by "
+        "the scenario's content); default: the one the robot profile names",
+    )
+
+
 def add_tree_options(p: argparse.ArgumentParser) -> None:
     """--tree-path (folders includes may come from) and --no-local-imports, for the commands that load trees."""
     p.add_argument(

@@ -61,7 +61,7 @@ def run_spec(spec: TrialSpec) -> dict:
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register `evaluate` and its options on the CLI's subparsers."""
     from executive.backends import available_cpus
-    from executive.cli.common import add_rulebook_options
+    from executive.cli.common import add_perception_option, add_rulebook_options
 
     p = subparsers.add_parser(
         "evaluate",
@@ -126,6 +126,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="directory Ray ships to its workers (tree, scenario files)",
     )
     add_rulebook_options(p)
+    add_perception_option(p)
     p.add_argument("--out", metavar="DIR", default="runs/evaluation", help="output directory (default runs/evaluation)")
     p.add_argument("--redo-errors", action="store_true", help="run again the trials that crashed last time")
     p.add_argument("--force", action="store_true", help="reuse an --out that holds another evaluation's trials")
@@ -177,6 +178,13 @@ def _check_inputs(args: argparse.Namespace) -> str | None:
             return f"--{name.replace('_', '-')} {v}: give a fraction between 0 and 1"
     if args.time_limit is not None and args.time_limit <= 0:
         return f"--time-limit {args.time_limit}: give a positive number of seconds"
+    if getattr(args, "perception_model", None) not in (None, "auto"):
+        from executive.cli.perception import InputError, resolve_model
+
+        try:
+            resolve_model(args.perception_model, None, "hsr")
+        except InputError as exc:
+            return str(exc)
     if args.rulebook is not None:
         from world.rulebook import RulebookError, load_rulebook
 
@@ -336,6 +344,8 @@ def run(args: argparse.Namespace, trial_fn: Any = None) -> int:
     options: dict[str, Any] = {} if args.time_limit is None else {"time_limit": args.time_limit}
     if args.rulebook is not None:
         options["rulebook"] = args.rulebook
+    if args.perception_model is not None:  # `auto`: each trial trains (or finds) the model for its scenario
+        options["perception_model"] = args.perception_model
     reports = "none" if args.no_report else args.reports
     if reports != "all":
         options["report"] = False if reports == "none" else "failed"

@@ -2,18 +2,26 @@
 
     dishwasher train-perception --scenes 4 --seed 100000 --out skills/perception/models/mine.yaml
     dishwasher train-perception --images DIR --out mine.yaml          # a team's own camera images
-    dishwasher perception-eval --scenes 1500 --seed 0 --model mine --out runs/perception
+    dishwasher perception-eval --scenes 1500 --seed 0 --perception-model mine --out runs/perception
+    dishwasher perception-eval --scenario hard --perception-model auto --scenes 300   # a model for that table
 
-Both render the robot's head camera through the world's noisy RGB-D sensor (`world.labelling`) with the robot
-at the table's approach pose (`table` place; `--back-off M` stands M metres further back), the torso and arm at
-the `home` pose (`--arm-pose`) and the head looking at the table 0.3 m in from its near edge (`--look-depth`),
-as the challenge tree's `perceive_table` sees it. Scene `i` is the world of seed `S + i`: its own layout,
-lighting, exposure, white balance and noise. Ground truth (labels from pybullet's segmentation buffer, classes,
-colours and poses from the referee) is used to train and to score, never by a skill.
+Both render the robot's head camera through the world's noisy RGB-D sensor (`world.labelling`) from where the
+challenge tree first looks along the table (`--view look`, the default: 0.2 m behind the table's approach pose,
+the tree's `Step back to look`; `--view close`: at the approach pose, as after an approach; `--back-off M`: M
+metres behind it), the torso and arm at the `home` pose (`--arm-pose`) and the head looking at the table 0.3 m
+in from its near edge (`--look-depth`), the middle view of the tree's scan. Scene `i` is the world of seed
+`S + i`: its own layout, lighting, exposure, white balance and noise. Ground truth (labels from pybullet's
+segmentation buffer, classes, colours and poses from the referee) is used to train and to score, never by a
+skill.
 
 Training (rendered scenes): the colour model from the first N scenes (more are rendered, up to 10 N, while
 some colour of the scenario has not been seen yet), then the class thresholds from the features of the
 objects wholly in view in those and further scenes (`--threshold-scenes`, default 16).
+
+`--perception-model auto` (here, and on `run` and `evaluate`) trains a model the same way from 4 scenes of the
+scenario (colours and thresholds) at seeds the trials do not use (100000 on), from the tree's first look, and
+keeps it in $DISHWASHER_CACHE/perception (default ~/.cache/dishwasher/perception) under a hash of the
+scenario's content, the robot and the perception code: every trial of one table trains it once.
 
 Training from a folder of images (`--images DIR`), one set of files per picture `<stem>`:
 
@@ -69,10 +77,11 @@ LOOK_DEPTH = 0.3  # m in from the table's near edge: where perceive_table's scan
 TRAIN_SEED = 100_000  # training scenes start here, evaluation scenes at 0: the two never share a scene
 TARGET_PERCENT = 98.0
 MIN_PER_CLASS = 2  # wholly seen training objects of every class, at least
-# Candidate percentiles and margins of the colour ranges (`train_colour_model`): besides C's defaults, tight ones
-# (5-20 %, no margin), which the leave-one-image-out F1 picks for a colour close to the table's (a clear glass).
-PERCENTILES = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
-MARGINS = (0.0, 0.05, 0.1, 0.25, 0.5, 1.0)
+# Where the robot stands: the challenge tree looks along the table after stepping 0.2 m back from the table's
+# approach pose (its `Step back to look`), and again close up, at the approach pose, after an approach.
+VIEWS = {"look": 0.2, "close": 0.0}
+AUTO = "auto"  # --perception-model auto: a model trained for the trial's own scenario (`auto_model`)
+AUTO_SCENES = 4  # scenes an auto model's colours and thresholds are learnt from (the paper's "couple of images")
 
 
 class InputError(Exception):
@@ -123,7 +132,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     _view_options(e)
     e.add_argument("--scenes", type=int, default=100, metavar="N", help="number of scenes (default 100)")
     e.add_argument("--seed", type=int, default=0, metavar="S", help="scene i is the world of seed S + i (default 0)")
-    e.add_argument("--model", default=None, help="model name or YAML path (default: the robot camera's)")
+    e.add_argument(
+        "--perception-model",
+        "--model",
+        dest="model",
+        default=None,
+        metavar="PATH|NAME|auto",
+        help="model name or YAML path (default: the robot camera's); auto: train one from "
+        f"{AUTO_SCENES} scenes of the scenario at seeds the evaluation does not use (cached by the scenario)",
+    )
     e.add_argument("--out", metavar="DIR", default="runs/perception", help="output folder (default runs/perception)")
     e.add_argument(
         "--examples",
@@ -167,11 +184,18 @@ def _view_options(p: argparse.ArgumentParser) -> None:
         "tree perceives; e.g. look_at_table)",
     )
     p.add_argument(
+        "--view",
+        choices=tuple(VIEWS),
+        default="look",
+        help="where the robot stands: look (default), 0.2 m behind the table's approach pose, where the challenge "
+        "tree first looks along the table; close, at the approach pose (the close-up look after an approach)",
+    )
+    p.add_argument(
         "--back-off",
         type=float,
-        default=0.0,
+        default=None,
         metavar="M",
-        help="stand this far behind the table's approach pose (default 0: at it, as the tree perceives)",
+        help="stand this far behind the table's approach pose instead (overrides --view)",
     )
     p.add_argument(
         "--look-depth",
@@ -180,6 +204,22 @@ def _view_options(p: argparse.ArgumentParser) -> None:
         metavar="M",
         help=f"the head looks at the table this far in from its near edge (default {LOOK_DEPTH} m)",
     )
+
+
+def back_off(args: argparse.Namespace) -> float:
+    """How far behind the table's approach pose the robot stands: --back-off, else the --view's distance."""
+    explicit = getattr(args, "back_off", None)
+    if explicit is not None:
+        return float(explicit)
+    return VIEWS[getattr(args, "view", None) or "look"]
+
+
+def view_name(args: argparse.Namespace) -> str:
+    """The view in words, for the outputs: `look (0.2 m back)`, `close (at the approach pose)`, or the distance."""
+    d = back_off(args)
+    named = [k for k, v in VIEWS.items() if abs(v - d) < 1e-9]
+    where = "at the approach pose" if d == 0 else f"{d:g} m behind the approach pose"
+    return f"{named[0]} ({where})" if named else where
 
 
 def default_model_name(robot: str | None = None) -> str:
@@ -219,11 +259,12 @@ def open_sampler(args: argparse.Namespace):
     try:
         w = sampler.world
         robot = w.robot
-        if not -0.5 <= args.back_off <= 1.5:
-            raise InputError(f"--back-off {args.back_off}: give a distance between -0.5 and 1.5 m")
-        note = sampler.back_off(args.back_off)
+        back = back_off(args)
+        if not -0.5 <= back <= 1.5:
+            raise InputError(f"--back-off {back}: give a distance between -0.5 and 1.5 m")
+        note = sampler.back_off(back)
         if note:
-            raise InputError(f"--back-off {args.back_off}: the base could not drive there ({note})")
+            raise InputError(f"--back-off {back}: the base could not drive there ({note})")
         poses = robot.profile.named_poses
         if args.arm_pose not in poses:
             raise InputError(
@@ -325,7 +366,7 @@ def train_from_scenes(args: argparse.Namespace, name: str):
         def lacking() -> bool:
             return any(v == 0 for v in seen.values()) or any(v < MIN_PER_CLASS for v in classes.values())
 
-        with _progress("rendering training scenes", n_thresh) as bar:
+        with _progress("rendering training scenes", n_thresh, quiet=getattr(args, "quiet", False)) as bar:
             while len(views) < n_thresh or (lacking() and len(views) < cap):
                 view = sampler.scene(seed)
                 seed += 1
@@ -351,7 +392,7 @@ def train_from_scenes(args: argparse.Namespace, name: str):
         if args.export:
             export_views(Path(args.export), [v for v, _ in colour_views])
             notes.append(f"exported {len(colour_views)} training scenes to {args.export}/")
-        colours = train_colour_model(samples, percentiles=PERCENTILES, margins=MARGINS)
+        colours = train_colour_model(samples)
         model = PerceptionModel(colours, None, name=name)
         perception = Perception(model, table_height=table_h)
         labelled = []
@@ -385,6 +426,107 @@ def _seed_list(seeds: Sequence[int]) -> str:
     if len(seeds) > 2 and list(seeds) == list(range(seeds[0], seeds[0] + len(seeds))):
         return f"{seeds[0]}-{seeds[-1]}"
     return ", ".join(str(s) for s in seeds)
+
+
+# --- auto: a model for the scenario at hand -----------------------------------------------------------------
+
+
+def cache_dir() -> Path:
+    """Where auto models are kept: $DISHWASHER_CACHE/perception, else ~/.cache/dishwasher/perception."""
+    import os
+
+    root = os.environ.get("DISHWASHER_CACHE") or str(Path.home() / ".cache" / "dishwasher")
+    return Path(root) / "perception"
+
+
+def _content_key(scenario, robot: str, first_seed: int) -> str:
+    """A hash of what an auto model depends on: the scenario's content (not its file name), the robot, the
+    training recipe (scenes, seeds, view) and the perception code that learns and applies it."""
+    import hashlib
+
+    from world.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    h = hashlib.sha256()
+    doc = sc.model_dump(mode="json", by_alias=True, exclude_none=True)
+    doc.pop("name", None)
+    doc.pop("description", None)
+    h.update(json.dumps(doc, sort_keys=True).encode())
+    h.update(f"|{robot}|{AUTO_SCENES}|{first_seed}|{VIEWS['look']}|{LOOK_DEPTH}|".encode())
+    for f in sorted((Path(__file__).resolve().parents[2] / "skills" / "perception").glob("*.py")):
+        h.update(f.read_bytes())
+    return h.hexdigest()[:20]
+
+
+def auto_seed(avoid: Sequence[int] | range) -> int:
+    """The first training seed: TRAIN_SEED, moved past the seeds the trials use when they reach that far."""
+    avoid = set(avoid)
+    cap = 10 * AUTO_SCENES + 10  # the most scenes a training renders (`train_from_scenes`)
+    seed = TRAIN_SEED
+    while any(s in avoid for s in range(seed, seed + cap)):
+        seed = max(s for s in avoid if seed <= s < seed + cap) + 1
+    return seed
+
+
+def auto_model(
+    scenario, robot: str, avoid: Sequence[int] | range = (), progress: bool = False, cache: Path | None = None
+) -> tuple[Path, str]:
+    """The model `--perception-model auto` stands for: trained from AUTO_SCENES rendered scenes of `scenario` (its
+    colours and class thresholds) from the challenge tree's first look, at seeds none of `avoid` (the trials'
+    seeds), and cached by the scenario's content, so every trial of one table trains it once. Returns the model's
+    path and a note saying whether it was trained or found. Bad input raises InputError."""
+    import fcntl
+
+    from world import ScenarioError
+
+    try:
+        seed = auto_seed(avoid)
+        key = _content_key(scenario, robot, seed)
+    except (ScenarioError, OSError) as exc:
+        raise InputError(f"--perception-model auto: {exc}") from None
+    folder = cache or cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"auto_{robot}_{key}.yaml"
+    with open(folder / f".{path.stem}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # trials of one table in parallel train it once
+        if path.is_file():
+            return path, f"perception model: {path} (auto, trained earlier for this scenario)"
+        args = argparse.Namespace(
+            scenario=None if scenario is None else str(scenario),
+            robot=robot,
+            view="look",
+            back_off=None,
+            arm_pose="home",
+            look_depth=LOOK_DEPTH,
+            scenes=AUTO_SCENES,
+            threshold_scenes=AUTO_SCENES,
+            seed=seed,
+            export=None,
+            quiet=not progress,
+        )
+        model, notes = train_from_scenes(args, f"auto_{key}")
+        model.save(path)
+    return path, f"perception model: {path} (auto: " + "; ".join(notes) + ")"
+
+
+def resolve_model(spec: str | None, scenario, robot: str, seeds: Sequence[int] | range = ()) -> tuple[str | None, str]:
+    """What `--perception-model SPEC` names for a run: None (the profile's model), a model name or file (checked
+    to load), or, for `auto`, the path of the model trained for `scenario` (`auto_model`, avoiding `seeds`).
+    Returns it and a note for the log; InputError (naming what to change) when it cannot be used."""
+    from skills.perception import ModelError, PerceptionModel
+
+    if spec is None:
+        return None, ""
+    if spec == AUTO:
+        path, note = auto_model(scenario, robot, avoid=seeds)
+        return str(path), note
+    try:
+        model = PerceptionModel.load(spec)
+    except ModelError as exc:
+        raise InputError(f"--perception-model: {exc}") from None
+    if model.thresholds is None:
+        raise InputError(f"--perception-model {spec}: the model has no thresholds (train it with train-perception)")
+    return str(spec), f"perception model: {spec}"
 
 
 # --- image folders --------------------------------------------------------------------------------------------
@@ -551,7 +693,7 @@ def train_from_images(directory: Path, name: str, thresholds_from: str | None):
         warn(f"no table mask (or depth and camera) for {', '.join(missing)}: training without white balance")
         for s in samples:
             s.table = None
-    colours = train_colour_model(samples, percentiles=PERCENTILES, margins=MARGINS)
+    colours = train_colour_model(samples)
     notes = [f"colour model from {len(samples)} images in {directory}/"]
     learnt = None
     if all(f is not None and classes for _, f, _, classes in frames):
@@ -656,7 +798,14 @@ def run_eval(args: argparse.Namespace) -> int:
     try:
         from skills.perception import PerceptionModel
 
+        if model_name == AUTO:
+            seeds = range(args.seed, args.seed + args.scenes)
+            path, note = auto_model(args.scenario, args.robot, avoid=seeds, progress=True)
+            console.print(note)
+            model_name = str(path)
         model = PerceptionModel.load(model_name)
+    except InputError as exc:
+        return fail(str(exc))
     except ModelError as exc:
         return fail(str(exc), "train one with `dishwasher train-perception --out skills/perception/models/<name>.yaml`")
     if model.thresholds is None:
@@ -711,6 +860,8 @@ def run_eval(args: argparse.Namespace) -> int:
         "scenes": len(outcomes),
         "scenes_requested": args.scenes,
         "first_seed": args.seed,
+        "view": view_name(args),
+        "back_off_m": back_off(args),
         "look_depth": args.look_depth,
         "min_in_view": args.min_in_view,
         "min_unoccluded": args.min_unoccluded,
@@ -858,7 +1009,8 @@ def print_matrix(cm, meta: dict) -> None:
     cols = [*cm.classes, "missed"]
     t = Table(
         title=f"perception-eval: {meta['robot']} on {meta['scenario']}, {meta['scenes']} scenes, model "
-        f"{meta['model']}\n% of each actual class (rows) by predicted class (columns); the paper: 1500 real tests",
+        f"{meta['model']}, view {meta.get('view', '?')}\n"
+        "% of each actual class (rows) by predicted class (columns); the paper: 1500 real tests",
         box=box.SIMPLE_HEAD,
     )
     t.add_column("actual", style="bold", no_wrap=True)
@@ -920,15 +1072,16 @@ def save_example(path: Path, perception, view, found: list, outcome: Outcome) ->
 class _progress:
     """A rich progress bar on a terminal (with a live status text); a line every 10 % elsewhere."""
 
-    def __init__(self, title: str, total: int) -> None:
+    def __init__(self, title: str, total: int, quiet: bool = False) -> None:
         self.title, self.total = title, max(int(total), 1)
+        self.quiet = quiet
         self._bar = None
         self._task = None
         self._next = 0.1
         self._t0 = time.perf_counter()
 
     def __enter__(self):
-        if err_console.is_terminal:
+        if err_console.is_terminal and not self.quiet:
             from rich.progress import (
                 BarColumn,
                 MofNCompleteColumn,
@@ -958,7 +1111,7 @@ class _progress:
     def __call__(self, done: int, status: str = "") -> None:
         if self._bar is not None:
             self._bar.update(self._task, completed=min(done, self.total), status=status)
-        elif done / self.total >= self._next or done == self.total:
+        elif not self.quiet and (done / self.total >= self._next or done == self.total):
             self._next = math.floor(done / self.total * 10 + 1) / 10
             el = time.perf_counter() - self._t0
             err_console.print(f"{self.title}: {done}/{self.total} ({el:.0f} s) {status}")

@@ -17,6 +17,7 @@ import argparse
 import contextlib
 import math
 import os
+import sys
 import time
 import traceback
 from collections import Counter
@@ -31,6 +32,7 @@ from executive.artifacts import ArtifactStore
 from executive.cli.common import (
     EXIT_INTERRUPTED,
     ROBOTS,
+    add_perception_option,
     add_rulebook_options,
     add_tree_options,
     add_world_options,
@@ -384,6 +386,7 @@ def run_trial(
     report: bool | str = True,
     search_path: Any = None,
     local_imports: bool | None = None,
+    perception_model: str | None = None,
 ) -> dict:
     """Run one trial of `tree_path` and write its files into `out_dir`; returns the result dict (result.json).
 
@@ -398,6 +401,8 @@ def run_trial(
     takes the rulebook's. A major collision stops the trial (status `stopped`), as the referees do.
     `search_path` and `local_imports` go to `load_tree`. Nothing is written before the inputs are checked; an
     `out_dir` holding an earlier run has that run's files moved into `previous_run/` first.
+    `perception_model` (a model name, a file, or `auto`: trained for the scenario, `executive.cli.perception`)
+    replaces the robot profile's for every skill whose tree node names none.
     """
     if seed_problem(seed):
         raise TrialInputError(seed_problem(seed))
@@ -416,6 +421,14 @@ def run_trial(
         problem = file_problem(path) if path is not None else ""
         if problem:
             raise TrialInputError(f"{path}: {label} file: {problem}")
+    model = None
+    if perception_model is not None:
+        from executive.cli.perception import InputError, resolve_model
+
+        try:
+            model, _ = resolve_model(perception_model, scenario, robot, seeds=[int(seed)])
+        except InputError as exc:
+            raise TrialInputError(str(exc)) from exc
     wall0 = time.perf_counter()
     out = Path(out_dir)
     problems = load_all_skills() if load_project_skills else []
@@ -488,6 +501,10 @@ def run_trial(
             artifacts=artifacts,
             rng=np.random.default_rng(int(seed)),
         )
+        if model is not None:
+            from skills.perceive import MODEL_KEY
+
+            context.shared[MODEL_KEY] = model
         tracer = Tracer(out / files["trace"], meta={"robot": robot, "seed": int(seed), "scenario": base["scenario"]})
         detections = _DetectionLog(world) if hasattr(world, "referee") else None
         vid = _Video(world, out / "video.mp4", rate) if video else None
@@ -523,6 +540,9 @@ def run_trial(
             )
         if outcome is None:
             outcome = runner.run()
+        perceive = sys.modules.get("skills.perceive")  # loaded when a skill looked at the table
+        if perceive is not None:
+            extra["warnings"] += perceive.unknown_colour_warnings(context.shared, model)
         if bar is not None:
             bar.close()
         if vid is not None:
@@ -679,6 +699,7 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument("--video", action="store_true", help="record an observer video (video.mp4)")
     p.add_argument("--gui", action="store_true", help="show the pybullet GUI and run in real time")
     p.add_argument("--no-report", action="store_true", help="skip report.html and timeline.png")
+    add_perception_option(p)
     add_tree_options(p)
     p.set_defaults(func=cmd_run)
 
@@ -706,6 +727,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 gui=args.gui,
                 progress=True,
                 report=not args.no_report,
+                perception_model=args.perception_model,
                 **tree_options(args),
             )
     except TreeError as exc:

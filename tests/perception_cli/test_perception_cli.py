@@ -136,3 +136,64 @@ def test_bad_arm_pose_and_bad_mask_names_exit_2(trained, tmp_path, capsys):
     assert main(["train-perception", "--images", str(bad), "--out", str(tmp_path / "m.yaml")]) == 2
     err = capsys.readouterr().err
     assert f"{stem}.red.saucer.png" in err and "class" in err
+
+
+def test_the_default_view_is_the_trees_first_look_and_close_is_an_option(trained, tmp_path):
+    model, _, _ = trained
+    for extra, view, back in (([], "look (0.2 m behind the approach pose)", 0.2), (["--view", "close"], "close", 0.0)):
+        out = tmp_path / f"eval{len(extra)}"
+        args = ["perception-eval", "--scenes", "1", "--perception-model", str(model), "--out", str(out), *extra]
+        assert main(args) == 0
+        meta = json.loads((out / "confusion.json").read_text())["metadata"]
+        assert meta["view"].startswith(view) and meta["back_off_m"] == back
+
+
+def test_auto_models_are_trained_once_per_scenario_content_and_robot(tmp_path, monkeypatch):
+    from executive.cli import perception as cli
+
+    calls = []
+
+    def fake_train(args, name):
+        calls.append((args.scenario, args.robot, args.seed, args.scenes, args.threshold_scenes, cli.back_off(args)))
+        return PerceptionModel.load("pgdc2018"), ["trained"]
+
+    monkeypatch.setattr(cli, "train_from_scenes", fake_train)
+    cache = tmp_path / "cache"
+    scenario = tmp_path / "mine.yaml"
+    scenario.write_text((cli.Path(cli.__file__).parents[2] / "world/scenarios/pgdc2018.yaml").read_text())
+    path, note = cli.auto_model(scenario, "hsr", avoid=range(0, 20), cache=cache)
+    assert path.is_file() and "trained" in note and PerceptionModel.load(path).thresholds is not None
+    assert calls == [(str(scenario), "hsr", cli.TRAIN_SEED, 4, 4, 0.2)]  # 4 scenes from the tree's first look
+    again, note = cli.auto_model(scenario, "hsr", avoid=range(5, 9), cache=cache)
+    assert again == path and "earlier" in note and len(calls) == 1
+    renamed = tmp_path / "other_name.yaml"  # the same table under another file name: the same model
+    renamed.write_text(scenario.read_text().replace("name: pgdc2018", "name: renamed"))
+    assert cli.auto_model(renamed, "hsr", cache=cache)[0] == path and len(calls) == 1
+    other, _ = cli.auto_model(scenario, "tiago", cache=cache)  # another camera: another model
+    changed = tmp_path / "changed.yaml"  # another table colour: another model
+    changed.write_text(scenario.read_text().replace("colour: light_wood", "colour: dark_wood"))
+    assert "colour: dark_wood" in changed.read_text()
+    third, _ = cli.auto_model(changed, "hsr", cache=cache)
+    assert len({path, other, third}) == 3 and len(calls) == 3
+
+
+def test_auto_training_seeds_avoid_the_trials_seeds():
+    from executive.cli import perception as cli
+
+    assert cli.auto_seed(range(0, 100)) == cli.TRAIN_SEED
+    seed = cli.auto_seed([cli.TRAIN_SEED + 3, 7])
+    assert seed == cli.TRAIN_SEED + 4
+    seed = cli.auto_seed(range(cli.TRAIN_SEED - 10, cli.TRAIN_SEED + 500))
+    assert seed == cli.TRAIN_SEED + 500
+
+
+def test_a_bad_perception_model_is_bad_input(capsys, tmp_path):
+    from executive.cli.perception import InputError, resolve_model
+
+    with pytest.raises(InputError, match="no perception model named"):
+        resolve_model("no_such_model", None, "hsr")
+    assert resolve_model(None, None, "hsr") == (None, "")
+    assert resolve_model("pgdc2018", None, "hsr")[0] == "pgdc2018"
+    code = main(["run", "trees/dishwasher_challenge.yaml", "--perception-model", "no_such_model", "--out",
+                 str(tmp_path / "run")])  # fmt: skip
+    assert code == 2 and "no perception model named" in capsys.readouterr().err
