@@ -41,6 +41,7 @@ from skills.perception.standing import (
     StandingParams,
     TableColour,
     cell_map,
+    extend_up,
     floating,
     gate_labels,
     hue_name,
@@ -209,6 +210,9 @@ class Perception:
                 and not foot_hidden(inst, in_front)
             ):
                 continue  # found by its geometry, but held above the table: the robot's own hand, say
+            if inst.label in geometry.clear:  # a glass's top above the table's far edge: by its colour alone
+                inst.mask, inst.box = extend_up(inst.mask, inst.box, rgb_cells, cells.in_image, self.standing)
+                inst.pixels = int(np.count_nonzero(inst.mask))
             mask, ox, oy = inst.mask, x0 + inst.box[0] * s, y0 + inst.box[1] * s
             # depth-dependent area check, with the table depth under the middle of the box
             z_ref = geo.table_depth(ox + mask.shape[1] * s / 2, oy + mask.shape[0] * s / 2)

@@ -61,6 +61,8 @@ class StandingParams:
     min_support: int = 4  # raised cells an instance needs (or the see-through share below)
     support_fraction: float = 0.03  # ... and at least this share of its cells
     part_chroma: float = 0.06  # chromaticity distance under which a large raised part is its neighbour's own
+    rim_rows: int = 40  # cells a see-through object's silhouette may be continued above the table's far edge
+    rim_contrast: int = 10  # levels (8-bit) a glass's cells differ from the wall beside it, and the wall's sides do not
     float_height: float = 0.04  # m: an object found by geometry alone whose lowest part is higher does not stand
     hole_fraction: float = 0.2  # cells without depth over the table, share of an instance: a clear glass
 
@@ -296,3 +298,50 @@ def hue_name(rgb: np.ndarray) -> str:
     if sat < 64:  # a quarter saturated: what white balance and shading leave of a white or a grey
         return "white" if val > 170 else "grey"
     return next(name for top, name in _HUES if hue < top)
+
+
+def extend_up(
+    mask: np.ndarray,
+    box: tuple[int, int, int, int],
+    rgb_cells: np.ndarray,
+    in_image: np.ndarray,
+    params: StandingParams,
+) -> tuple[np.ndarray, tuple[int, int, int, int]]:
+    """A see-through object's silhouette continued above the table's far edge, where neither colour nor depth
+    shows it (a clear glass against a dark wall: the wall is out of range, and the glass there is only a paler
+    wall): while the rows above its top differ in colour from the wall on both sides of it alike, they are the
+    glass. Returns the mask and box (label resolution), unchanged when the object does not reach the far edge."""
+    x, y, w, h = box
+    rows = np.flatnonzero(mask.any(axis=1))
+    if rows.size == 0 or w < 4:
+        return mask, box
+    top = int(rows[0])
+    cols = np.flatnonzero(mask[top : top + 3].any(axis=0))
+    c0, c1 = x + int(cols[0]), x + int(cols[-1])
+    H, W = in_image.shape
+    edge = np.argmax(in_image[:, c0 : c1 + 1], axis=0)  # the far edge's row in these columns
+    if y + top > int(edge.min()) + 2:
+        return mask, box  # its top is seen over the table: nothing to continue
+    flank = max(2, (c1 - c0) // 3)
+    lo, hi = c0 - 1 - flank, c1 + 1 + flank
+    if lo < 0 or hi >= W or c1 - c0 < 3:
+        return mask, box
+    img = rgb_cells.astype(np.int16)
+    added = 0
+    r = y + top - 1
+    while r >= 0 and added < params.rim_rows:
+        inner = np.median(img[r, c0 + 1 : c1], axis=0)
+        left = np.median(img[r, lo : c0 - 1], axis=0)
+        right = np.median(img[r, c1 + 2 : hi + 1], axis=0)
+        wall = np.abs(left - right).max() <= params.rim_contrast  # the same behind it on both sides
+        if not (wall and min(np.abs(inner - left).max(), np.abs(inner - right).max()) > params.rim_contrast):
+            break
+        added += 1
+        r -= 1
+    if added == 0:
+        return mask, box
+    ny = min(y, y + top - added)
+    grown = np.zeros((h + y - ny, w), dtype=bool)
+    grown[y - ny :] = mask
+    grown[y + top - added - ny : y + top - ny, c0 - x : c1 - x + 1] = True
+    return grown, (x, ny, w, h + y - ny)

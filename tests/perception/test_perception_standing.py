@@ -164,3 +164,42 @@ def _grown(mask: np.ndarray, px: int) -> np.ndarray:
     import cv2
 
     return cv2.dilate(mask.astype(np.uint8), np.ones((2 * px + 1, 2 * px + 1), np.uint8)).astype(bool)
+
+
+def _rim_scene(top: int = 5, edge: int = 20):
+    """Label-resolution arrays: a dark wall above row `edge`, the table below; a clear glass in columns 30-45
+    whose top is at row `top`, paler than the wall where seen against it, and whose mask stops at the edge."""
+    h, w = 60, 80
+    rgb = np.zeros((h, w, 3), np.uint8)
+    rgb[:edge] = (40, 30, 25)
+    rgb[edge:] = (190, 170, 140)
+    rgb[top:edge, 30:46] = (72, 64, 60)
+    in_image = np.zeros((h, w), bool)
+    in_image[edge:] = True
+    mask = np.zeros((h, w), bool)
+    mask[edge : edge + 22, 30:46] = True
+    box = (28, edge - 1, 20, 25)
+    return rgb, in_image, mask[box[1] : box[1] + box[3], box[0] : box[0] + box[2]], box
+
+
+def test_a_glass_seen_against_the_wall_above_the_far_edge_keeps_its_top():
+    from skills.perception.standing import StandingParams, extend_up
+
+    rgb, in_image, mask, box = _rim_scene(top=5)
+    grown, nbox = extend_up(mask, box, rgb, in_image, StandingParams())
+    x, y, w, h = nbox
+    rows = np.flatnonzero(grown.any(axis=1)) + y
+    assert rows[0] == 5 and rows[-1] == box[1] + np.flatnonzero(mask.any(axis=1))[-1]  # top found, foot kept
+    assert grown[5 - y, 30 - x : 46 - x].all() and not grown[5 - y, : 30 - x].any()
+    # no glass above the edge: nothing added; the wall differing on its two sides (something beside it): neither
+    plain = rgb.copy()
+    plain[:20] = (40, 30, 25)
+    assert extend_up(mask, box, plain, in_image, StandingParams())[1] == box
+    beside = rgb.copy()
+    beside[:20, 46:60] = (120, 40, 40)
+    assert extend_up(mask, box, beside, in_image, StandingParams())[1] == box
+    # a top seen over the table (below the far edge) is left alone
+    rgb2, in_image2, _, _ = _rim_scene(top=5, edge=8)
+    low = np.zeros((60, 80), bool)
+    low[25:45, 30:46] = True
+    assert extend_up(low[20:50, 28:48], (28, 20, 20, 30), rgb2, in_image2, StandingParams())[1] == (28, 20, 20, 30)

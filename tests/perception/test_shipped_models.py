@@ -9,7 +9,7 @@ import argparse
 import numpy as np
 import pytest
 
-from skills.perception import ConfusionMatrix, Perception, PerceptionModel, classify
+from skills.perception import ConfusionMatrix, Perception, PerceptionModel, classify, match_detections
 from skills.perception.model import MODELS_DIR
 from skills.perception.objects import CLASSES
 
@@ -97,3 +97,22 @@ def test_pgdc2018_classifies_rendered_2018_scenes(hsr_views):
         assert n >= 3, f"too few {cls} objects counted in the scenes: {row}"
         assert row[cls] / n >= 0.9, f"{cls}: {row}"
     assert sum(cm.counts["spurious"].values()) <= 1, cm.counts["spurious"]
+
+
+def test_glasses_are_perceived_as_tall_as_they_are(hsr_views):
+    """A clear glass's top often shows only against the wall above the table's far edge (no depth, no colour):
+    its height comes from its rim there, so a side grasp plans where the glass is (11.5 cm tall)."""
+    from executive.cli.perception import truth_objects
+
+    sampler, views = hsr_views
+    perception = Perception(PerceptionModel.load("pgdc2018"), table_height=float(sampler.arena.table_height))
+    heights = []
+    for view in views:
+        found = perception.detect(view.frame)
+        truth = truth_objects(view)
+        for i, j in match_detections(found, truth).pairs:
+            o = view.objects[j]
+            if o.kind == "glass" and o.in_view >= 0.97 and o.unoccluded >= 0.9:
+                heights.append(found[i].height)
+    assert len(heights) >= 4
+    assert np.median(heights) > 0.105 and min(heights) > 0.07, heights
