@@ -3,8 +3,9 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+CLUSTER_STAMP := $(VENV)/.installed-cluster
 
-.PHONY: run test bench lint venv clean mutate
+.PHONY: run test bench lint venv cluster clean mutate
 
 $(STAMP): pyproject.toml
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "error: $(PYTHON) not found; install Python 3.11 or run 'make PYTHON=python3 ...'"; exit 2; }
@@ -14,6 +15,14 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 venv: $(STAMP)
+
+# The optional Ray backend (`pip install -e '.[cluster]'`, about a minute and 390 MB): CI installs it so that
+# tests/evaluate/test_ray_backend.py runs instead of being skipped.
+$(CLUSTER_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[dev,cluster]'
+	@touch $(CLUSTER_STAMP)
+
+cluster: $(CLUSTER_STAMP)
 
 run: $(STAMP)
 	$(BIN)/dishwasher run trees/dishwasher_challenge.yaml --robot hsr --seed 3 --out runs/latest
