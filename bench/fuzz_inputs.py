@@ -37,6 +37,7 @@ import io
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import stat
@@ -608,11 +609,28 @@ def materialise(case: Case, folder: Path) -> Path:
 # ------------------------------------------------------------------------------------------------- checking
 
 
+def human(case: Case) -> bool:
+    """One case in four reads the human output (file:line:col lines, source line and caret) instead of --json."""
+    return case.index % 4 == 3
+
+
 def argv_for(case: Case, path: Path) -> list[str]:
-    argv = ["validate", "--json", str(path)]
+    argv = ["validate", str(path)] if human(case) else ["validate", "--json", str(path)]
     if case.kind != "tree":
-        argv[2:2] = ["--kind", case.kind]
+        argv[1:1] = ["--kind", case.kind]
     return argv
+
+
+_HUMAN = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<column>\d+): error\[(?P<code>[\w-]+)\]: (?P<message>.*)$")
+
+
+def _human_diagnostics(err: str) -> list[dict]:
+    out = []
+    for line in err.splitlines():
+        m = _HUMAN.match(line)
+        if m:
+            out.append({**m.groupdict(), "line": int(m["line"]), "column": int(m["column"])})
+    return out
 
 
 def _first_content(text: str) -> tuple[int, int] | None:
@@ -657,17 +675,20 @@ def classify(case: Case, code: int, out: str, err: str, folder: Path, library: s
         return "traceback", err.strip()[-400:]
     if library:
         return "traceback", library[-400:]
-    try:
-        doc = json.loads(out)
-    except ValueError:
-        return "bad_json", out[:200]
-    if not isinstance(doc, dict) or "valid" not in doc:
-        return "bad_json", out[:200]
+    if human(case):
+        diags = _human_diagnostics(err)
+    else:
+        try:
+            doc = json.loads(out)
+        except ValueError:
+            return "bad_json", out[:200]
+        if not isinstance(doc, dict) or "valid" not in doc:
+            return "bad_json", out[:200]
+        diags = [d for ds in (doc.get("files") or {}).values() for d in ds]
     if code == 0:
         return "accepted", ""
     if code != 2:
         return "wrong_exit", f"exit {code}: {err.strip()[-200:]}"
-    diags = [d for ds in (doc.get("files") or {}).values() for d in ds]
     if not diags:
         return "unlocated", "exit 2 without any diagnostic"
     for d in diags:

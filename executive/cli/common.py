@@ -224,14 +224,15 @@ def fail(message: str, hint: str = "") -> int:
 
 
 def _source_line(file: str, line: int) -> str | None:
-    try:
-        with open(file, encoding="utf-8", errors="replace") as fh:
-            for i, text in enumerate(fh, start=1):
-                if i == line:
-                    return text.rstrip("\n")
-    except OSError:
+    """Line `line` of `file` for a diagnostic (only a regular file within the size limit: never a FIFO)."""
+    from executive.source import read_bytes
+
+    raw, _ = read_bytes(file)
+    if raw is None:
         return None
-    return None
+    lines = raw.decode("utf-8", errors="replace").split("\n")
+    text = lines[line - 1].rstrip("\r") if 0 < line <= len(lines) else None
+    return text if text is None or len(text) <= 300 else text[:300] + "…"
 
 
 def print_diagnostics(diags: list[Diagnostic], stream: Console | None = None, context: bool = True) -> None:

@@ -325,3 +325,13 @@ def test_skills_json_is_json_and_a_pipe_gets_plain_blocks(capsys):
     out = capsys.readouterr().out
     assert "┃" not in out and "│" not in out and "\nalways_success  (executive.builtins)\n" in out
     assert "Return SUCCESS at once" in out
+
+
+def test_the_human_output_never_opens_what_is_not_a_regular_file(tmp_path, capsys):
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    started = time.perf_counter()
+    assert main(["validate", str(fifo), str(tmp_path)]) == 2
+    assert time.perf_counter() - started < 5  # printing the diagnostics' source lines opens no FIFO
+    err = capsys.readouterr().err
+    assert f"{fifo}:1:1: error[file]: this is a FIFO (named pipe), not a file" in err and "a directory" in err

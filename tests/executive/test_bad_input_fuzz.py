@@ -65,3 +65,9 @@ def test_the_classifier_tells_bad_outcomes_apart(tmp_path):
     assert classify(case, 2, located, "TOKEN=FUZZSECRET0001", tmp_path)[0] == "leak"
     assert classify(case, 1, '{"valid": false, "files": {}}', "", tmp_path)[0] == "wrong_exit"
     assert classify(case, 2, located, "", tmp_path, library="OSError: File name too long")[0] == "traceback"
+    plain = Case(kind="tree", index=3, base="x", mutations=[])  # one case in four reads the human output
+    assert classify(plain, 2, "", "t.yaml:3:7: error[unknown]: no such skill\n    3 | root: {x: 1}", tmp_path)[0] == (
+        "located"
+    )
+    assert classify(plain, 2, "", "t.yaml:1:1: error[unknown]: no such skill", tmp_path)[0] == "unlocated"
+    assert classify(plain, 2, "", "error: something without a place", tmp_path)[0] == "unlocated"
