@@ -62,7 +62,7 @@ def test_the_everyday_family_has_the_hard_cases_it_promises(everyday):
     [
         (
             "name: f\nobjects:\n  classes: {dish: 1}\n  kinds: {dish: {bowl: 1}}\n  colours: {dish: [red]}\n",
-            ":2:1:",
+            ":4:11:",
             "'bowl' is not a dish",
         ),
         (
