@@ -104,6 +104,8 @@ class TableSpec(_Strict):
     @field_validator("reach_depth")
     @classmethod
     def _reach(cls, v: float | dict) -> float | dict:
+        if isinstance(v, dict) and not v:
+            raise ValueError("reach_depth is one value, or one per class: give at least one class")
         values = v.values() if isinstance(v, dict) else [v]
         if any(not 0.05 < x <= 3.0 for x in values):
             raise ValueError("reach_depth must be between 0.05 and 3 m")

@@ -111,14 +111,10 @@ _LOCATED = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<column>\d+): (?P<messag
 
 def detect_kind(path: str) -> str:
     """What a file is, from its top-level keys (else from its folder's name); 'tree' when nothing tells."""
-    from executive.source import decode_text, parse_yaml, read_bytes
+    from executive.source import decode_text, read_bytes
 
     raw, _ = read_bytes(path)
-    keys: set[str] = set()
-    if raw is not None:
-        doc = parse_yaml(decode_text(raw, path, []) or "", path, [])
-        if doc is not None and doc.is_map:
-            keys = set(doc.value)
+    keys = _top_level_keys(decode_text(raw, path, []) or "") if raw is not None else set()
     if "root" in keys:
         return "tree"
     if keys & {"objects", "table", "dishwasher", "lighting", "layout"}:
@@ -132,6 +128,33 @@ def detect_kind(path: str) -> str:
         if folder in folders:
             return kind
     return "tree"
+
+
+def _top_level_keys(text: str) -> set[str]:
+    """The keys of a YAML document's top-level mapping, from the event stream (nothing is built)."""
+    import yaml
+
+    keys: set[str] = set()
+    depth, is_key = 0, True
+    try:
+        for ev in yaml.parse(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+            if isinstance(ev, yaml.MappingStartEvent | yaml.SequenceStartEvent):
+                if depth == 0 and not isinstance(ev, yaml.MappingStartEvent):
+                    return keys  # a list, not a mapping of fields
+                depth += 1
+            elif isinstance(ev, yaml.MappingEndEvent | yaml.SequenceEndEvent):
+                depth -= 1
+                if depth == 1:  # a key or value that is a collection has ended
+                    is_key = not is_key
+                elif depth == 0:
+                    break
+            elif depth == 1 and isinstance(ev, yaml.ScalarEvent | yaml.AliasEvent):
+                if is_key and isinstance(ev, yaml.ScalarEvent):
+                    keys.add(ev.value)
+                is_key = not is_key
+    except yaml.YAMLError:
+        pass
+    return keys
 
 
 def validate_tree(path: str, **options: Any) -> tuple[list[Diagnostic], Any]:

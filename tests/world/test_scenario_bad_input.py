@@ -125,3 +125,8 @@ def test_run_refuses_an_unreadable_rulebook_or_scenario_path_as_bad_input(tmp_pa
         assert main(["run", str(tree), option, long_name, "--out", str(tmp_path / "run")]) == 2
         assert "too long" in capsys.readouterr().err
     assert not (tmp_path / "run").exists()
+
+
+def test_an_empty_reach_depth_is_an_error_not_a_crash(tmp_path):
+    msg = error_of(tmp_path, "name: t\ntable: {reach_depth: {}}\nobjects: [{kind: plate, colour: red}]\n")
+    assert ":2:" in msg and "at least one class" in msg
