@@ -1,6 +1,11 @@
-"""Benchmark: our perception pipeline against a straightforward OpenCV pipeline, same frame, same run.
+"""Benchmark: our perception pipeline against a straightforward OpenCV pipeline, same frames, same run.
 
-The frame is a seeded synthetic 640x480 RGB-D scene with 8 objects (tests/perception/synthetic.py). The
+Three sets of frames: a seeded synthetic 640x480 RGB-D scene with 8 objects (tests/perception/synthetic.py, the
+shipped `synthetic` model), and frames rendered by the world's sensor from where the challenge tree first looks
+along the table (HSR, `perception-eval --view look`): the 2018 scenario with the shipped `pgdc2018` model, and
+`world/scenarios/hard.yaml` (8 objects, two see-through, a white table, dim warm light) with a model trained for
+it from 4 scenes (`--perception-model auto`, cached). The targets: <= 5 ms median per frame on the 2018
+frames, <= 6 ms on the hard ones. The
 straightforward pipeline follows reference baselines section 3: colour conversions (3x cvtColor) and a
 full-frame depth pass; then, per object colour, inRange in HSV, HLS and BGR AND-ed, a 5x5 closing and a 3x3
 dilation, findContours, the largest contour's hull, box and min-area rectangle, the filled hull AND the colour
@@ -10,7 +15,7 @@ which does more (table plane, white balance, classification, the full object mes
 Both run on one core (cv2.setNumThreads(1)), interleaved, after a warm-up; the figures are medians of the
 per-frame wall time and of the thread CPU time (the latter is less disturbed by other load on the machine).
 
-    .venv/bin/python -m bench.perception [--repeats 200] [--out bench/results/perception.json]
+    .venv/bin/python -m bench.perception [--repeats 200] [--frames 20] [--out bench/results/perception.json]
 """
 
 from __future__ import annotations
@@ -115,6 +120,58 @@ def _summary(samples: list[float]) -> dict:
     }
 
 
+def rendered_frames(scenario: str | None, n: int, first_seed: int = 0):
+    """`n` labelled views of `scenario` from the tree's first look (HSR), and the table height."""
+    import argparse as _argparse
+
+    from executive.cli.perception import open_sampler
+
+    sampler = open_sampler(
+        _argparse.Namespace(scenario=scenario, robot="hsr", view="look", back_off=None, arm_pose="home", look_depth=0.3)
+    )
+    try:
+        return [sampler.scene(first_seed + i).frame for i in range(n)], float(sampler.arena.table_height)
+    finally:
+        sampler.close()
+
+
+def _time_set(ours: Perception, naive: NaivePipeline, frames: list, repeats: int) -> tuple[dict, dict]:
+    """Per-frame medians (over `repeats` interleaved runs) of both pipelines, then the median over the frames."""
+    for f in frames[:3]:
+        ours.detect(f)
+        naive.run(f)
+    ow, oc, nw, nc = [], [], [], []
+    for f in frames:
+        w1, c1, w2, c2 = [], [], [], []
+        for _ in range(repeats):
+            w, c = _timed(ours.detect, f)
+            w1.append(w)
+            c1.append(c)
+            w, c = _timed(naive.run, f)
+            w2.append(w)
+            c2.append(c)
+        ow.append(statistics.median(w1))
+        oc.append(statistics.median(c1))
+        nw.append(statistics.median(w2))
+        nc.append(statistics.median(c2))
+    return {"wall_ms": _summary(ow), "cpu_ms": _summary(oc)}, {"wall_ms": _summary(nw), "cpu_ms": _summary(nc)}
+
+
+def rendered(name: str, scenario: str | None, model, n: int, repeats: int, target: float) -> dict:
+    """The figures on `n` rendered frames of `scenario` (a model, a name or a path)."""
+    frames, table_h = rendered_frames(scenario, n)
+    m = model if isinstance(model, PerceptionModel) else PerceptionModel.load(model)
+    ours, naive = _time_set(Perception(m, table_height=table_h), NaivePipeline(m), frames, repeats)
+    return {
+        "frames": {"source": f"{name}: {n} scenes from the tree's first look (HSR)", "count": n},
+        "model": str(model),
+        "ours": ours,
+        "naive": naive,
+        "ratio_cpu": round(ours["cpu_ms"]["median"] and naive["cpu_ms"]["median"] / ours["cpu_ms"]["median"], 2),
+        "target_ms": target,
+    }
+
+
 def main(argv: list[str] | None = None, quick: bool = False) -> dict:
     """Run the benchmark, print the figures beside the baseline's and write the JSON result.
 
@@ -123,8 +180,9 @@ def main(argv: list[str] | None = None, quick: bool = False) -> dict:
     """
     parser = argparse.ArgumentParser(description="perception benchmark: ours vs a straightforward OpenCV pipeline")
     parser.add_argument("--repeats", type=int, default=200)
+    parser.add_argument("--frames", type=int, default=20, help="rendered frames per scenario (0: none)")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "perception.json")
-    args = parser.parse_args(argv if argv is not None else ["--repeats", "30"] if quick else [])
+    args = parser.parse_args(argv if argv is not None else ["--repeats", "30", "--frames", "5"] if quick else [])
     cv2.setNumThreads(1)
     scene = render_scene(SEED)
     frame = scene.frame
@@ -173,6 +231,21 @@ def main(argv: list[str] | None = None, quick: bool = False) -> dict:
             "cpu": platform.processor() or platform.machine(),
         },
     }
+    if args.frames > 0:
+        from executive.cli.perception import auto_model
+
+        per_frame = max(3, args.repeats // 20)
+        result["rendered"] = {
+            "pgdc2018": rendered("pgdc2018", None, "pgdc2018", args.frames, per_frame, 5.0),
+            "hard": rendered(
+                "hard",
+                "world/scenarios/hard.yaml",
+                str(auto_model("world/scenarios/hard.yaml", "hsr")[0]),
+                args.frames,
+                per_frame,
+                6.0,
+            ),
+        }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"perception, 640x480, {len(scene.truth)} objects, 1 thread, {args.repeats} interleaved repeats")
@@ -189,6 +262,12 @@ def main(argv: list[str] | None = None, quick: bool = False) -> dict:
         f"  ours at the baseline's speed (naive = {BASELINE_NAIVE_MS:.0f} ms): "
         f"{result['ours_ms_at_baseline_speed']:.2f} ms  (target: <= 5 ms)"
     )
+    for name, r in result.get("rendered", {}).items():
+        o, nv = r["ours"]["cpu_ms"]["median"], r["naive"]["cpu_ms"]["median"]
+        print(
+            f"  {name:8s}: {r['frames']['count']} rendered frames: ours median {o:6.2f} ms cpu (target <= "
+            f"{r['target_ms']:g}), naive {nv:6.2f} ms cpu, {r['ratio_cpu']:.2f}x"
+        )
     print(f"  wrote {args.out}")
     return result
 

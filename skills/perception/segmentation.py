@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+BRIDGE_AREA = 30  # px at the mask resolution: a part this large may be joined across a highlight
 OBJECT_PIXELS = 6  # times min_pixels: a raised part this large could be an object of its own
 SOLID_SHARE = 0.15  # an instance this much raised stands out of the table: it is not seen through
 
@@ -290,44 +291,64 @@ class Segmenter:
         rects = [cv2.boundingRect(h) for h in hulls]
         free_lut = np.zeros(256, dtype=bool)
         free_lut[list(free_labels)] = True
-        for i in range(n):
-            for j in range(i + 1, n):
-                if root(i) == root(j):
-                    continue
-                (xi, yi, wi, hi), (xj, yj, wj, hj) = rects[i], rects[j]
-                dx = max(xi, xj) - min(xi + wi, xj + wj)
-                dy = max(yi, yj) - min(yi + hi, yj + hj)
-                close = max(dx, dy) <= gap  # their boxes are: the hulls may be
-                if not close and (bare_table is None or max(dx, dy) > 4 * gap + 40):
-                    continue
-                x0, y0 = min(xi, xj), min(yi, yj)
-                x1, y1 = max(xi + wi, xj + wj), max(yi + hi, yj + hj)
-                off = np.array([x0, y0], dtype=hulls[i].dtype)
-                both = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
-                cv2.fillConvexPoly(both, hulls[i] - off, 1)
-                cv2.fillConvexPoly(both, hulls[j] - off, 2)
-                if close:
-                    near = cv2.dilate((both == 1).view(np.uint8), np.ones((2 * gap + 1, 2 * gap + 1), np.uint8))
-                    if np.any(near.astype(bool) & (both == 2)):
-                        parent[root(j)] = root(i)
-                        continue
-                if bare_table is None:
-                    continue
-                # two parts with no colour between them and no bare table: one object cut by a highlight
-                bridge = np.zeros_like(both)
-                cv2.fillConvexPoly(bridge, cv2.convexHull(np.concatenate([hulls[i], hulls[j]])) - off, 1)
-                by, bx = np.nonzero(bridge.astype(bool) & (both == 0))
-                if by.size == 0:
-                    parent[root(j)] = root(i)
-                    continue
-                if by.size > 400:
-                    pick = np.linspace(0, by.size - 1, 400).astype(int)
-                    by, bx = by[pick], bx[pick]
-                free = free_lut[labels[by + y0, bx + x0]]
-                if free.mean() < 0.7:
-                    continue
-                if np.mean(bare_table(by[free] + y0, bx[free] + x0)) < 0.3:
-                    parent[root(j)] = root(i)
+        # hulls less than `gap` apart: one pass, the filled hulls grown by half the gap and their components
+        x0 = min(r[0] for r in rects) - gap
+        y0 = min(r[1] for r in rects) - gap
+        x1 = max(r[0] + r[2] for r in rects) + gap
+        y1 = max(r[1] + r[3] for r in rects) + gap
+        off0 = np.array([x0, y0], dtype=hulls[0].dtype)
+        canvas = np.zeros((y1 - y0, x1 - x0), dtype=np.uint8)
+        for hull in hulls:
+            cv2.fillConvexPoly(canvas, hull - off0, 1)
+        k = gap // 2 + 1
+        grown = cv2.dilate(canvas, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * k - 1, 2 * k - 1)))
+        _, comp = cv2.connectedComponents(grown, connectivity=8)
+        first: dict[int, int] = {}
+        for i, hull in enumerate(hulls):
+            px, py = (hull[0, 0] - off0).tolist()
+            c = int(comp[py, px])
+            if c in first:
+                parent[root(i)] = root(first[c])
+            else:
+                first[c] = i
+        big = [i for i, h in enumerate(hulls) if bare_table is not None and cv2.contourArea(h) >= BRIDGE_AREA]
+        # two large parts with no colour between them and no bare table: one object cut by a highlight
+        pairs: list[tuple[int, int]] = []
+        if big:
+            r = np.asarray(rects, dtype=np.int64)
+            lo, hi = r[:, :2], r[:, :2] + r[:, 2:]
+            apart = (np.maximum(lo[:, None], lo[None]) - np.minimum(hi[:, None], hi[None])).max(axis=2)
+            is_big = np.zeros(n, dtype=bool)
+            is_big[big] = True
+            # two large parts, or a fragment beside a large part (two gaps at most)
+            reach = np.where(is_big[None, :], 4 * gap + 20, 2 * gap)
+            ok = is_big[:, None] & (apart <= reach) & ~np.eye(n, dtype=bool)
+            ok &= ~(is_big[None, :] & (np.arange(n)[None, :] < np.arange(n)[:, None]))  # each large pair once
+            pairs = [(int(i), int(j)) for i, j in np.argwhere(ok)]
+        for i, j in pairs:
+            if root(i) == root(j):
+                continue
+            (xi, yi, wi, hi), (xj, yj, wj, hj) = rects[i], rects[j]
+            bx0, by0 = min(xi, xj), min(yi, yj)
+            bx1, by1 = max(xi + wi, xj + wj), max(yi + hi, yj + hj)
+            off = np.array([bx0, by0], dtype=hulls[i].dtype)
+            both = np.zeros((by1 - by0, bx1 - bx0), dtype=np.uint8)
+            cv2.fillConvexPoly(both, hulls[i] - off, 1)
+            cv2.fillConvexPoly(both, hulls[j] - off, 2)
+            bridge = np.zeros_like(both)
+            cv2.fillConvexPoly(bridge, cv2.convexHull(np.concatenate([hulls[i], hulls[j]])) - off, 1)
+            by, bx = np.nonzero(bridge.astype(bool) & (both == 0))
+            if by.size == 0:
+                parent[root(j)] = root(i)
+                continue
+            if by.size > 400:
+                pick = np.linspace(0, by.size - 1, 400).astype(int)
+                by, bx = by[pick], bx[pick]
+            free = free_lut[labels[by + by0, bx + bx0]]
+            if free.mean() < 0.7:
+                continue
+            if np.mean(bare_table(by[free] + by0, bx[free] + bx0)) < 0.3:
+                parent[root(j)] = root(i)
         members: dict[int, list[np.ndarray]] = {}
         for i, hull in enumerate(hulls):
             members.setdefault(root(i), []).append(hull)

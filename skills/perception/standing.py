@@ -54,6 +54,7 @@ class StandingParams:
     raised_height: float = 0.003  # above this, a cell stands out of the plane (the table's noise is ~0.6 mm)
     below_height: float = 0.004  # more than this below the plane: the table's front face, the floor
     outline_margin: float = 0.02  # a cell's foot may lie this far outside the seen table's outline
+    foot_reach: int = 12  # cells: how far outside the seen table's outline (in the image) a point may lie
     beyond_table: float = 0.02  # m: a foot hidden by something at least this much nearer may be over the table
     flat_reach: int = 12  # cells: how far a flat part of an object reaches from its raised part or holes
     table_distance: float = 3.5  # colour distance (table-colour standard deviations) of the table's own cells
@@ -106,8 +107,9 @@ def cell_map(frame, view, geo, roi, shape, scale: int, max_height: float, params
     if inside.shape != (h, w):
         inside = cv2.resize(inside.view(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).view(bool)
     valid = z > 0  # NaN compares False
-    with np.errstate(invalid="ignore"):
-        ys, xs = np.nonzero(~inside & (height >= -params.below_height) & (height < max_height))
+    near = cv2.dilate(inside.view(np.uint8), np.ones((2 * params.foot_reach + 1,) * 2, np.uint8)).view(bool)
+    with np.errstate(invalid="ignore"):  # raised cells just outside the outline: an object at the table's border?
+        ys, xs = np.nonzero(near & ~inside & (height > params.raised_height) & (height < max_height))
     if ys.size:
         # the outline is the table seen: where the table under a point (its foot) is out of the image or hidden
         # behind something nearer (or a glass: no depth), the point may still be over the table; a foot whose
@@ -183,15 +185,17 @@ class TableColour:
         self.brightness = s
 
     def like_table(self, rgb: np.ndarray, distance: float, shadow_chroma: float) -> np.ndarray:
-        """(N,) bool: the (N,3) pixels look like the table, or like the table in an object's shadow."""
+        """(N,) bool: the (N,3) pixels look like the table: near its colour, or of its chromaticity in a shadow
+        or in more light."""
         px = rgb.astype(np.float32)
         d = px - self.mean
         near = ((d @ self.inv) * d) @ _ONES < distance * distance
         s = px @ _ONES
         dev = np.abs(px - s[:, None] * self.chroma)  # chromaticity distance, times the brightness
         worst = np.maximum(np.maximum(dev[:, 0], dev[:, 1]), dev[:, 2])
-        shadow = (s < self.brightness) & (s > 0.2 * self.brightness) & (worst < shadow_chroma * s)
-        return near | shadow
+        # the table's own chromaticity, darker (in an object's shadow) or brighter (lit more, a sheen): the table
+        shade = (s < 1.6 * self.brightness) & (s > 0.2 * self.brightness) & (worst < shadow_chroma * s)
+        return near | shade
 
 
 _ONES = np.ones(3, dtype=np.float32)
@@ -227,8 +231,8 @@ def gate_labels(
     k = 2 * params.flat_reach + 1
     near = cv2.dilate((cells.raised | cells.hole).view(np.uint8), cv2.getStructuringElement(cv2.MORPH_RECT, (k, k)))
     bare = cells.flat & ~near.view(bool)
-    if table is not None:  # the flat cells near objects that show the table's colour (or its shadow)
-        ys, xs = np.nonzero(cells.flat & near.view(bool))
+    if table is not None:  # the coloured flat cells near objects that show the table's colour (or its shadow)
+        ys, xs = np.nonzero(cells.flat & near.view(bool) & (labels > 0))
         if ys.size:
             like = table.like_table(rgb_cells[ys, xs], params.table_distance, params.shadow_chroma)
             bare[ys[like], xs[like]] = True
@@ -243,7 +247,7 @@ def gate_labels(
             ys, xs = ys[dull], xs[dull]
         labels[up] = geometry.raised
         labels[ys, xs] = geometry.hole
-        labels[bare] = geometry.table
+        labels[cells.flat & (labels == 0)] = geometry.table  # no colour and flat: the table, as far as a hull goes
     overhang = ~cells.valid & ~cells.in_image
     if geometry is not None and geometry.see_through:
         kinds = _lut(geometry.see_through | {geometry.hole})
