@@ -25,8 +25,12 @@ descending eigenvalue; `nearest_point` is the object point nearest the base orig
 angles: glass (0, 0, pi/2), approached parallel to the table; dish and bowl (0, 0, 0) from above at a rim point
 (use `nearest_point`); cutlery (atan2(e_y, e_x), 0, 0) of the principal in-plane axis, folded to (-pi/2, pi/2]:
 the paper's sign (the Pumas code used -atan2). `mask` is cropped to `bbox`. Detections come nearest first.
-A transparent glass with almost no depth is measured from its outline and the table plane (`from_silhouette`);
-the cells of the table top without depth go to the model's see-through colour (entries all `mode: glass`).
+A transparent glass with almost no depth is measured from its outline and the table plane (`from_silhouette`).
+
+Objects are found by geometry as well as colour (`standing`): colour labels the depth contradicts (off the table,
+the table's own colour on its flat cells) are cleared, raised cells and depth holes no colour claims join the
+object they touch or are objects of their own: of the model's see-through colour (found by missing depth), or of
+colour `unknown` with a basic colour name in `hue` (found by their height), classified by their geometry.
 
 Evaluation (`dishwasher perception-eval`): `evaluate(perception, [(frame, truth), ...]) -> ConfusionMatrix`,
 then `.save(out_dir)` (confusion.json / .csv / .png) and `.comparison_table()` beside the paper's figures.
@@ -49,9 +53,11 @@ Model YAML (`format: dishwasher-perception-model/1`):
       dish_height: {...}                            # dish below, bowl above (m)
       glass_depth_fraction: {...} | null            # transparent glass below
       glass_radius: 0.034 | null                    # m, training glasses (places a glass whose foot is hidden)
+      glass_radii: {clear: 0.037, cyan: 0.040}      # the same per see-through colour (optional)
     segmentation: {scale, close_kernel, dilate_kernel, min_pixels, join_gap, enclosed_fraction, blend_fraction,
                    see_through_open, roi_margin, min_area, max_area}
-    geometry: {grid_step, table_z_range, max_tilt_deg, ransac_iterations, inlier_distance, ...}
+    geometry: {grid_step, table_z_range, max_tilt_deg, ransac_iterations, inlier_distance, ...,
+               see_through_holes, see_through_raised, raised_height}
 """
 
 from skills.perception.annotate import annotate

@@ -231,6 +231,8 @@ class Perception:
             )
             if not view.on_table(f.center_point):
                 continue
+            if f.from_silhouette and f.bbox[3] < self.standing.min_glass_aspect * f.bbox[2]:
+                continue  # measured from missing depth, and a strip in the image: a depth edge, not a glass
             f.mask = _full_mask(mask, s)
             f.truncated = _touches_edge(inst.box, mask, ignored, view.roi, s, frame.rgb.shape[:2])
             if inst.label in (geometry.raised, geometry.hole):

@@ -78,7 +78,10 @@ class GeometryLabels:
 
     def free_for(self, lab: int) -> tuple[int, ...]:
         """The labels a hull of colour `lab` takes like uncoloured cells: raised cells; for a see-through colour
-        also holes and the bare table (seen through it)."""
+        also holes and the bare table (seen through it), and for one that is see-through only not raised cells
+        (what stands out of the table inside a clear glass's outline is behind it or in front of it)."""
+        if lab in self.clear:
+            return (0, self.hole, self.table)
         return (0, self.raised, self.hole, self.table) if lab in self.see_through else (0, self.raised)
 
     def may_join(self, part: int, coloured: int, solid: bool = True) -> bool:
@@ -227,7 +230,7 @@ class Segmenter:
             grown = np.zeros((h + 2, w + 2), dtype=np.uint8)
             grown[1:-1, 1:-1] = a.mask
             grown = cv2.dilate(grown, np.ones((3, 3), np.uint8)).view(bool)
-            best, best_n = None, 0
+            touching = []
             for b in coloured:
                 bx, by, bw, bh = b.box
                 ox0, oy0, ox1, oy1 = max(bx, x0), max(by, y0), min(bx + bw, x1), min(by + bh, y1)
@@ -235,8 +238,10 @@ class Segmenter:
                     continue
                 mine = grown[oy0 - y0 : oy1 - y0, ox0 - x0 : ox1 - x0]
                 n = int(np.count_nonzero(mine & b.mask[oy0 - by : oy1 - by, ox0 - bx : ox1 - bx]))
-                if n > best_n:
-                    best, best_n = b, n
+                if n > 0:
+                    touching.append((n, b))
+            touching.sort(key=lambda t: -t[0])
+            best = touching[0][1] if touching else None
             opaque = True
             if best is not None and solid is not None:
                 bx, by, bw, bh = best.box

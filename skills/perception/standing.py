@@ -64,6 +64,7 @@ class StandingParams:
     part_chroma: float = 0.06  # chromaticity distance under which a large raised part is its neighbour's own
     rim_rows: int = 40  # cells a see-through object's silhouette may be continued above the table's far edge
     rim_contrast: int = 10  # levels (8-bit) a glass's cells differ from the wall beside it, and the wall's sides do not
+    min_glass_aspect: float = 0.25  # an object measured from its silhouette is at least this tall for its width
     float_height: float = 0.04  # m: an object found by geometry alone whose lowest part is higher does not stand
     hole_fraction: float = 0.2  # cells without depth over the table, share of an instance: a clear glass
 
@@ -255,22 +256,23 @@ def gate_labels(
     labels[overhang] = 0
 
 
-def _below_continues(labels: np.ndarray, in_image: np.ndarray, kinds: np.ndarray, rows: int = 3) -> np.ndarray:
-    """HxW bool: the columns where one of the first `rows` cells inside the table's image outline, from its far
-    edge, holds one of the labels `kinds` (a `_lut`): a glass's top seen above the far edge continues a
-    see-through object standing on the table there."""
+def _below_continues(
+    labels: np.ndarray, in_image: np.ndarray, kinds: np.ndarray, skip: int = 2, rows: int = 4, need: int = 2
+) -> np.ndarray:
+    """HxW bool: the columns where at least `need` of `rows` cells inside the table's image outline, `skip` cells
+    below its far edge (where depth fails at the jump to the wall), hold one of the labels `kinds` (a `_lut`): a
+    glass's top seen above the far edge continues a see-through object standing on the table there."""
     h, w = labels.shape
     top = np.argmax(in_image, axis=0)  # the far edge's row in each column (0 where the column has none)
     has = in_image.any(axis=0)
-    r = np.minimum(top[None, :] + np.arange(rows)[:, None], h - 1)
-    cont = has & kinds[labels[r, np.arange(w)[None, :]]].any(axis=0)
+    r = np.minimum(top[None, :] + skip + np.arange(rows)[:, None], h - 1)
+    cont = has & (kinds[labels[r, np.arange(w)[None, :]]].sum(axis=0) >= need)
     return np.broadcast_to(cont[None, :], (h, w))
 
 
 def supported(mask: np.ndarray, box: tuple[int, int, int, int], cells: Cells, params: StandingParams) -> bool:
     """Whether an instance (mask cropped to `box` at the label resolution) shows an object standing on the
-    table: enough raised cells, or enough cells without depth (a clear glass: over the table, and its top above
-    the table's far edge, which only a see-through colour keeps)."""
+    table: enough raised cells, or enough of its cells over the table without depth (a clear glass)."""
     x, y, w, h = box
     n = int(np.count_nonzero(mask))
     if n == 0:
@@ -278,8 +280,10 @@ def supported(mask: np.ndarray, box: tuple[int, int, int, int], cells: Cells, pa
     up = int(np.count_nonzero(cells.raised[y : y + h, x : x + w] & mask))
     if up >= max(params.min_support, params.support_fraction * n):
         return True
-    holes = int(np.count_nonzero(mask & ~cells.valid[y : y + h, x : x + w]))  # no depth: on the table or its top
-    return holes >= max(params.min_support, params.hole_fraction * n)
+    # no depth over the table (a glass's top above its far edge has none either, but the wall there neither)
+    inside = mask & cells.in_image[y : y + h, x : x + w]
+    holes = int(np.count_nonzero(inside & ~cells.valid[y : y + h, x : x + w]))
+    return holes >= max(params.min_support, params.hole_fraction * int(np.count_nonzero(inside)))
 
 
 def floating(inst, cells: Cells, params: StandingParams) -> bool:
