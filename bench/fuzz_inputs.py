@@ -636,7 +636,7 @@ def _human_diagnostics(err: str) -> list[dict]:
 def _first_content(text: str) -> tuple[int, int] | None:
     """(line, column) of the first character that is not blank or a comment (or a BOM)."""
     for i, line in enumerate(text.splitlines(), start=1):
-        stripped = line.lstrip(" \ufeff")
+        stripped = line.lstrip(" ")
         if stripped and not stripped.startswith("#") and stripped.strip() not in ("---", "%YAML 1.1", "%YAML 1.2"):
             return i, len(line) - len(stripped) + 1
     return None
@@ -656,7 +656,7 @@ def _unlocated(diag: dict, folder: Path) -> str:
         st = os.stat(path)
         if not stat.S_ISREG(st.st_mode) or st.st_size > 8 << 20:
             return ""
-        text = path.read_bytes().decode("utf-8", errors="replace")
+        text = path.read_bytes().decode("utf-8-sig", errors="replace")  # a BOM is no character of the text
     except (OSError, ValueError):
         return ""
     first = _first_content(text)
