@@ -195,7 +195,10 @@ class Segmenter:
         free_labels = (0,) if geometry is None else geometry.free_for(lab)
         free_lut = np.zeros(256, dtype=bool)
         free_lut[list(free_labels)] = True
-        for hull in self._group_hulls(hulls, labels, p.join_gap, bare_table, free_labels):
+        # parts of one object may be bridged across raised cells even where its hull does not take them (a clear
+        # glass cut by something standing in front of it)
+        bridging = free_labels if geometry is None else tuple(sorted({*free_labels, geometry.raised}))
+        for hull in self._group_hulls(hulls, labels, p.join_gap, bare_table, bridging):
             x, y, w, h = cv2.boundingRect(hull)
             filled = np.zeros((h, w), dtype=np.uint8)
             cv2.fillConvexPoly(filled, hull - np.array([x, y], dtype=hull.dtype), 1)

@@ -52,6 +52,7 @@ class StandingParams:
     """Constants of the geometric stage (metres, cells)."""
 
     raised_height: float = 0.003  # above this, a cell stands out of the plane (the table's noise is ~0.6 mm)
+    noise_sigmas: float = 4.0  # ... or this many times the table's own noise at the cell's depth, if more
     below_height: float = 0.004  # more than this below the plane: the table's front face, the floor
     outline_margin: float = 0.02  # a cell's foot may lie this far outside the seen table's outline
     foot_reach: int = 12  # cells: how far outside the seen table's outline (in the image) a point may lie
@@ -80,6 +81,8 @@ class Cells:
     off: np.ndarray  # bool
     hole: np.ndarray  # bool: no depth, inside the table's image outline
     in_image: np.ndarray  # bool: inside the table's image outline (the table top's projection)
+    strict: np.ndarray | None = None  # bool: raised above the table's own noise too (the same but in a noisy view)
+    rise: float | np.ndarray = 0.003  # the height that noise asks for, per cell (a noisy view) or for the frame
 
 
 def cell_map(frame, view, geo, roi, shape, scale: int, max_height: float, params: StandingParams) -> Cells:
@@ -129,16 +132,42 @@ def cell_map(frame, view, geo, roi, shape, scale: int, max_height: float, params
         over[at] = ~(shown >= cam[2, at] - params.beyond_table)  # NaN: a glass in front, say
         inside[ys[over], xs[over]] = True
     r = params.raised_height
+    noise = raised_threshold(frame, view, geo, z, params)
     with np.errstate(invalid="ignore"):
         low = height <= r
         raised = inside & ~low & (height < max_height) & valid
         flat = inside & low & (height >= -r)
-        off = valid & ~((height >= -params.below_height) & (height < max_height) & inside)
+        below = np.maximum(noise, params.below_height) if not np.isscalar(noise) else params.below_height
+        off = valid & ~((height >= -below) & (height < max_height) & inside)
+        strict = raised if np.isscalar(noise) else raised & (height > noise)
     poly = np.zeros((h, w), dtype=np.uint8)
     if view.outline_px is not None:
         cv2.fillConvexPoly(poly, np.round((view.outline_px - (x0, y0)) / s).astype(np.int32), 1)
     in_image = poly.view(bool)
-    return Cells(height, valid, raised, flat, off, ~valid & in_image, in_image)
+    return Cells(height, valid, raised, flat, off, ~valid & in_image, in_image, strict, noise)
+
+
+def raised_threshold(frame, view, geo, z: np.ndarray, params: StandingParams) -> float | np.ndarray:
+    """How high above the plane a cell must be to stand out of the table's own depth noise: `raised_height`, or
+    `noise_sigmas` times the noise the table shows at the cell's depth (its plane samples' robust spread, in
+    depth bins: a far, steep view of the table is noisier), whichever is more."""
+    vs, us = view.table_pixels
+    if vs.size < 40:
+        return params.raised_height
+    zt = frame.depth[vs, us].astype(np.float64)
+    ht = geo.to_table(us.astype(np.float64), vs.astype(np.float64), zt)[2]
+    order = np.argsort(zt)
+    bins = np.array_split(order, 4)
+    centres, sigmas = [], []
+    for b in bins:
+        d = ht[b]
+        centres.append(float(np.median(zt[b])))
+        sigmas.append(1.4826 * float(np.median(np.abs(d - np.median(d)))))
+    t = params.noise_sigmas * np.asarray(sigmas)
+    if float(t.max()) <= params.raised_height:
+        return params.raised_height  # the usual case: one threshold for the frame
+    zz = np.nan_to_num(z, nan=centres[0])
+    return np.maximum(np.interp(zz, centres, t).astype(np.float32), np.float32(params.raised_height))
 
 
 def _inside_outline(outline: np.ndarray | None, tx: np.ndarray, ty: np.ndarray, margin: float) -> np.ndarray:
@@ -239,16 +268,20 @@ def gate_labels(
             bare[ys[like], xs[like]] = True
     labels[bare] = 0
     if geometry is not None:
-        up = cells.raised & (labels == 0)
+        strict = cells.raised if cells.strict is None else cells.strict  # what no colour claims must stand out
+        up = strict & (labels == 0)
         if geometry.clear:
-            up |= cells.raised & _lut(geometry.clear)[labels]
+            up |= strict & _lut(geometry.clear)[labels]
         ys, xs = np.nonzero(cells.hole & (labels == 0))
         if table is not None and ys.size:  # a hole brighter than the table is a highlight, which blinds depth too
             dull = rgb_cells[ys, xs].max(axis=1) <= SEE_THROUGH_BRIGHT * float(table.mean.max())
             ys, xs = ys[dull], xs[dull]
         labels[up] = geometry.raised
         labels[ys, xs] = geometry.hole
-        labels[cells.flat & (labels == 0)] = geometry.table  # no colour and flat: the table, as far as a hull goes
+        if np.isscalar(cells.rise):  # no colour and flat: the table, as far as a hull goes
+            labels[cells.flat & (labels == 0)] = geometry.table
+        else:  # too noisy to call a thin object flat: only what looks like the table is the table
+            labels[bare] = geometry.table
     overhang = ~cells.valid & ~cells.in_image
     if geometry is not None and geometry.see_through:
         kinds = _lut(geometry.see_through | {geometry.hole})
