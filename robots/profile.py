@@ -146,6 +146,11 @@ class RobotProfile(_Strict):
         description="where the team places with this robot when the tree leaves it to the profile: the racks and "
         "basket (direct) or the tray",
     )
+    grasp_geometry: dict[str, float] = Field(
+        default_factory=dict,
+        description="this hand's class-specific grasp numbers (fields of skills.grasping.GraspGeometry, e.g. "
+        "glass_pitch) in place of the defaults; a tree that sets one keeps its own",
+    )
     base: BaseSpec
     planning_groups: PlanningGroups
     coupled_joints: list[CoupledJoint] = Field(default_factory=list)

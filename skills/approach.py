@@ -20,7 +20,7 @@ from executive.skill import In, Out
 from robots.body import Pose2D
 from skills.action import Abort, ActionParams, ActionSkill
 from skills.clearance import arm_clear_of_table
-from skills.grasping import GraspGeometry, plan_grasp
+from skills.grasping import GraspGeometry, for_robot, plan_grasp
 from skills.kinematics import PlanningError, current_joints, finger_tip_depth, pose_matrix
 from skills.reaching import plan_reach
 from skills.tabletop import nearest_table_edge, table_frame, wrap_angle
@@ -132,7 +132,7 @@ class ApproachBase(ActionSkill):
                             pose,
                             q0,
                             arena.table_height,
-                            prm.geometry,
+                            for_robot(prm.geometry, robot.profile),
                             tip,
                             transit_height=prm.transit_height,
                             clear=lambda qq, at=pose: arm_clear_of_table(robot, qq, at, arena),
@@ -170,15 +170,17 @@ class ApproachBase(ActionSkill):
                     target,
                     pose,
                     self.arena.table_height,
-                    prm.geometry,
+                    for_robot(prm.geometry, robot.profile),
                     tip_depth=tip,
                     max_opening=float(robot.profile.gripper.max_opening),
                 )
             except ValueError:
                 return None
-            if plan.side_grasp:
+            if plan.side_grasp:  # along the heading, pitched down as the plan is
                 heading = np.array([math.cos(seed_pose.yaw), math.sin(seed_pose.yaw), 0.0])
-                rot = robot.grasp_rotation(heading, np.cross([0.0, 0.0, 1.0], heading))
+                down = float(plan.approach[2])
+                approach = math.sqrt(max(1.0 - down * down, 0.0)) * heading + np.array([0.0, 0.0, down])
+                rot = robot.grasp_rotation(approach, np.cross([0.0, 0.0, 1.0], heading))
                 turn = 0.02
             else:
                 rot = robot.grasp_rotation(plan.approach, plan.closing)

@@ -4,7 +4,10 @@ Given an object record (`skills.tabletop`) and the robot's base pose, `plan_gras
 (the point between the finger pads) goes, how the hand is turned, and along which line it comes in:
 
 - glass: from the side, moving parallel to the table towards the centroid, at a safe height above the table
-  (the paper's yaw = 90 deg: the approach axis is horizontal, the fingers close horizontally across the glass);
+  (the paper's yaw = 90 deg: the approach axis is horizontal, the fingers close horizontally across the glass).
+  A hand may come in pitched down by `glass_pitch` instead, its fingers still closing horizontally across the
+  upright glass: its wrist then rides above the grasp point, which lets it lower the glass between a rack's
+  walls that a level hand and arm would have to stay above;
 - dish and bowl: from above at the rim point nearest to the robot (the Pumas' minPoint.x edge), the approach
   axis pointing down and the fingers closing radially across the rim (roll = pitch = yaw = 0 in the paper);
 - cutlery: from above, the fingers closing across its principal axis, i.e. the hand's roll follows the axis,
@@ -43,6 +46,13 @@ class GraspGeometry(BaseModel):
         0.06, ge=0, description="lowest glass grasp height above the table, m (a clear glass shows little depth)"
     )
     glass_max_height: float = Field(0.09, gt=0, description="highest glass grasp height above the table, m")
+    glass_pitch: float = Field(
+        0.0,
+        ge=0.0,
+        lt=math.pi / 3,
+        description="the side approach to a glass comes down this much from the horizontal (rad; the fingers "
+        "still close level across it); 0 is the paper's approach parallel to the table",
+    )
     glass_depth_offset: float = Field(
         0.0,
         description="shift of the glass grasp along the approach, m (its "
@@ -113,8 +123,9 @@ class GraspPlan:
 
     @property
     def side_grasp(self) -> bool:
-        """True when the approach is (nearly) parallel to the table."""
-        return abs(float(self.approach[2])) < 0.5
+        """True when the hand holds the object from its side: the approach (nearly) parallel to the table, or
+        pitched down towards an upright object the fingers close level across (a glass)."""
+        return self.free_vertical or abs(float(self.approach[2])) < 0.5
 
     def line(self, step: float = 0.02) -> list[np.ndarray]:
         """Positions from the pre-grasp to the grasp, about `step` apart (both ends included)."""
@@ -131,12 +142,13 @@ class GraspPlan:
     def paper_angles(self) -> tuple[float, float, float]:
         """(roll, pitch, yaw) of the hand as the paper gives them.
 
-        yaw is 90 deg when the hand moves parallel to the table (glass), else 0; for a top-down grasp, roll is
+        yaw is 90 deg when the hand moves parallel to the table (glass), else 0, and pitch how far a side
+        approach comes down from the horizontal (`glass_pitch`; 0 in the paper); for a top-down grasp, roll is
         the direction (about the table normal) of the line between the finger pads' gap, i.e. perpendicular
         to the closing axis: for cutlery, its principal axis.
         """
         if self.side_grasp:
-            return 0.0, 0.0, math.pi / 2.0
+            return 0.0, math.asin(min(max(-float(self.approach[2]), -1.0), 1.0)), math.pi / 2.0
         gap = np.cross(UP, self.closing)
         return math.atan2(float(gap[1]), float(gap[0])), 0.0, 0.0
 
@@ -182,10 +194,11 @@ def plan_grasp(
         z = table_height + float(np.clip(g.glass_height_fraction * height, g.glass_min_height, g.glass_max_height))
         pos = np.array([centroid[0], centroid[1], z]) + g.glass_depth_offset * toward
         closing = _unit(np.cross(UP, toward))
+        approach = math.cos(g.glass_pitch) * toward + math.sin(g.glass_pitch) * DOWN
         return GraspPlan(
             cls,
             pos,
-            toward,
+            approach,
             closing,
             g.side_pregrasp_distance,
             g.lift_height,
@@ -237,6 +250,17 @@ def plan_grasp(
             notes={"roll": math.atan2(axis3[1], axis3[0])},
         )
     raise ValueError(f"no grasp for class {cls!r}; classes: glass, dish, bowl, cutlery")
+
+
+def for_robot(geometry: GraspGeometry, profile) -> GraspGeometry:
+    """`geometry` with the robot profile's `grasp_geometry` numbers (its hand's) in place of the defaults; a
+    number the tree set explicitly stays as the tree set it."""
+    own = dict(getattr(profile, "grasp_geometry", None) or {})
+    keep = geometry.model_fields_set
+    update = {k: v for k, v in own.items() if k not in keep}
+    if not update:
+        return geometry
+    return GraspGeometry(**{**geometry.model_dump(exclude_unset=True), **update})
 
 
 def flipped(plan: GraspPlan) -> GraspPlan:

@@ -27,7 +27,7 @@ from skills.clearance import (
     safe_transit,
     to_map,
 )
-from skills.grasping import GraspGeometry
+from skills.grasping import GraspGeometry, for_robot
 from skills.kinematics import (
     OUT_OF_REACH,
     PlanningError,
@@ -161,7 +161,7 @@ class Reach(ActionSkill):
                     odom,
                     seed,
                     self.arena.table_height,
-                    prm.geometry,
+                    for_robot(prm.geometry, self.robot.profile),
                     finger_tip_depth(self.robot),
                     transit_height=prm.transit_height,
                     step=prm.step,

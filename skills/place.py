@@ -1,15 +1,19 @@
 """Placing: tableware into a rack, cutlery into the basket, let go gently just above the region's floor.
 
-`place` picks the first placing region of a preference list (per kind: tableware or cutlery) where the arm can
-reach a free spot by IK from where the robot stands (optionally after a small base move found by whole-body
-IK; in a region, a spot on top of an earlier object only when no free one is reachable there), spreads the
-objects placed in one region over a grid of spots, lowers the object slowly until its bottom is
-`release_gap` above the region's floor, opens, and draws the hand back up.
+`place` picks the first placing region of a preference list (per kind: glass, other tableware or cutlery) where
+the arm can reach a free spot by IK from where the robot stands (optionally after a small base move found by
+whole-body IK; in a region, a spot on top of an earlier object only when no free one is reachable there),
+spreads the objects placed in one region over a grid of spots, lowers the object slowly until its bottom is
+`release_gap` above the region's floor (or above the rim of the bowl a dish is stacked on), opens, and draws
+the hand back up. A release from which the object would fall more than `max_drop` is tried only when no gentle
+one is possible in any preferred region. Spots that leave room for the tableware still on the table (the
+`objects` port: what the last look along the table found) come first.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from pydantic import Field
@@ -36,7 +40,10 @@ from skills.kinematics import (
     solve_line,
     transit,
 )
+from skills.perceive import same_object
+from skills.perception.objects import PRIORITY
 from skills.placing import (
+    Coming,
     Held,
     PlacePlan,
     Spot,
@@ -47,6 +54,7 @@ from skills.placing import (
     inside_regions,
     palm_offset,
     plan_spot,
+    room_left,
     rot_z,
     spots,
 )
@@ -56,12 +64,24 @@ PLACEMENTS_KEY = "placements"
 POSE_DOF = 6  # a hand position and orientation
 DEFAULT_SPACING = {"tableware": 0.03, "cutlery": 0.04}  # m between rims; cutlery (no rim) between centres
 DOWN_CLEARANCE = 0.04  # m between a carried object and the dishwasher's boxes it is lowered past
-DEFAULT_PREFERENCES = {"tableware": ["lower_rack", "rack", "upper_rack", "tray"], "cutlery": ["basket", "tray"]}
+REACH_STEP = 0.05  # m: placements leaving room for what is to come rank by how near it would go, in these steps
+DEFAULT_PREFERENCES = {
+    # a glass first into the upper rack, whose low walls a hand holding it from the side can lower it between, and
+    # which leaves the lower rack to the wide dish and bowl
+    "glass": ["upper_rack", "lower_rack", "rack", "tray"],
+    "tableware": ["lower_rack", "rack", "upper_rack", "tray"],
+    "cutlery": ["basket", "tray"],
+}
 
 
 def _budget(candidates: list[Spot], n: int) -> list[Spot]:
     """The first `n` free spots, then the first `n` on top of an earlier placement: each gets its IK tries."""
     return [s for s in candidates if not s.on_top][:n] + [s for s in candidates if s.on_top][:n]
+
+
+def _floor(region) -> float:
+    """The map height of a region's floor (the bottom of its box)."""
+    return float(region.center[2]) - float(region.size[2]) / 2.0
 
 
 def allowed(region: str, strategy: str | None) -> bool:
@@ -79,6 +99,12 @@ def kind_of(object_class: str) -> str:
     return "cutlery" if object_class == "cutlery" else "tableware"
 
 
+def preference_key(object_class: str, preferences: dict) -> str:
+    """The key of `preferences` that lists the regions for `object_class`: `glass` for a glass when given, else
+    its kind (`tableware` or `cutlery`)."""
+    return "glass" if object_class == "glass" and "glass" in preferences else kind_of(object_class)
+
+
 @skill("place")
 class Place(ActionSkill):
     """Put the held object into the dishwasher: the first reachable region of the preference list for its kind.
@@ -93,7 +119,8 @@ class Place(ActionSkill):
         timeout: float = Field(60.0, ge=0.0, description="sim seconds for the whole placement")
         preferences: dict[str, list[str]] = Field(
             default_factory=lambda: dict(DEFAULT_PREFERENCES),
-            description="placing regions to try in order, per kind (tableware, cutlery)",
+            description="placing regions to try in order, per kind (tableware, cutlery; glass, when given, for "
+            "glasses)",
         )
         release_gap: float = Field(0.03, ge=0.0, description="object bottom this far above the floor at release")
         approach_height: float = Field(0.15, gt=0.0, description="pre-place point this far above the release")
@@ -107,19 +134,44 @@ class Place(ActionSkill):
         step: float = Field(0.015, gt=0.0, description="grid step of the candidate spots (m)")
         max_spots: int = Field(40, ge=1, description="candidate spots checked by IK per region (free, then on top)")
         max_base_spots: int = Field(15, ge=1, description="candidate spots tried with a base move per region (same)")
+        max_side_base_spots: int = Field(
+            40,
+            ge=1,
+            description="the same for an object held from the side (a glass): fewer of its spots let the arm in",
+        )
         open_width: float | None = Field(
             None, gt=0.0, description="gripper opening to release (m; default: the opening now plus `open_extra`)"
         )
         open_extra: float = Field(0.04, gt=0.0, description="how much wider than now the fingers open to let go")
         settle: float = Field(0.5, ge=0.0, description="sim seconds after opening before the hand goes up")
         base_adjust: float = Field(0.4, ge=0.0, description="largest base move to reach a region (0: none)")
-        base_forward: float = Field(0.02, ge=0.0, description="the base may move at most this far forwards (m)")
+        base_forward: float = Field(
+            0.02,
+            ge=0.0,
+            description="the base may move this far forwards (m), and farther while its footprint keeps "
+            "`keep_out_clearance` from the arena map's keep-out areas (up to `base_adjust`)",
+        )
+        keep_out_clearance: float = Field(
+            0.05, ge=0.0, description="gap between the footprint circle and the keep-out areas after a base move (m)"
+        )
         base_turn: float = Field(0.8, ge=0.0, description="the base may turn at most this much (rad)")
         side_clearance: float = Field(
             0.1, ge=0.0, description="a side-held object's hand stays this far above the region's walls (m)"
         )
         wall_clearance: float = Field(
             0.015, ge=0.0, description="the palm stays this far above the region's walls when `max_drop` allows (m)"
+        )
+        side_slack: float = Field(
+            0.025,
+            ge=0.0,
+            description="an object held from the side sits along the fingers only where it was seen: its "
+            "footprint keeps this much more room both ways along the approach (m)",
+        )
+        cutlery_length: float = Field(
+            0.19,
+            ge=0.0,
+            description="cutlery takes at least this much room along its axis (m): perception can see a fork "
+            "or spoon short (a few cm of it lost against the table)",
         )
         max_drop: float = Field(
             0.035,
@@ -133,6 +185,7 @@ class Place(ActionSkill):
         "grasp": In(dict, "/task/grasp", "the grasp executed by reach"),
         "region": In(str, "/task/place_region", "a region to try first (from approach_region)", required=False),
         "strategy": In(str, "/task/strategy", "direct (racks and basket) or tray, as declared", required=False),
+        "objects": In(list, "/perception/objects", "what is still on the table, to leave room for", required=False),
         "placement": Out(dict, "/task/placement", "where the object was put"),
     }
 
@@ -143,11 +196,15 @@ class Place(ActionSkill):
         self._why: list[str] = []
         odom = self.body.odometry()
         q = current_joints(self.robot, self.body)
-        held = held_object(grasp, target, float(self.body.gripper.opening()))
-        plan = self.find(names, held, odom, q)
-        step = None
-        if plan is None and prm.base_adjust > 0:
-            step = self.find_with_base(names, held, odom, q)
+        held = self.held(grasp, target)
+        self._coming = self.coming(target)
+        plan, step = None, None
+        for gentle_only in (True, False):  # a release the object falls farther from only when no gentle one is left
+            plan = self.find(names, held, odom, q, gentle_only)
+            if plan is None and prm.base_adjust > 0:
+                step = self.find_with_base(names, held, odom, q, gentle_only)
+            if plan is not None or step is not None:
+                break
         if plan is None and step is not None:
             lift = self.clear_for_base_move(q, odom, step.base)
             if lift is None:
@@ -160,7 +217,7 @@ class Place(ActionSkill):
             # the same placement from where the base really stopped (the whole-body solution as the seed)
             now = self.body.odometry()
             seed = {**current_joints(self.robot, self.body), **step.above}
-            same = Spot(step.spot.hand, 0.0, step.spot.centre)
+            same = Spot(step.spot.hand, 0.0, step.spot.centre, step.spot.on_top, step.spot.rests_on)
             try:
                 plan = plan_spot(
                     self.robot,
@@ -201,7 +258,10 @@ class Place(ActionSkill):
         if prm.settle > 0:
             yield Wait(prm.settle)
         used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).setdefault(plan.region, [])
-        used.append([*(float(v) for v in plan.spot.centre[:2]), held.radius, held.side_grasp])
+        region = self.arena.placing_regions[plan.region]
+        bottom = plan.spot.rests_on if plan.spot.rests_on is not None else _floor(region)
+        top = bottom + float(target.get("height", 0.0))  # its rim: what a dish stacked on it will rest on
+        used.append([*(float(v) for v in plan.spot.centre[:2]), held.radius, held.side_grasp, top])
         self.write(
             "placement",
             {"region": plan.region, "spot": plan.release.tolist(), "centre": [float(v) for v in plan.spot.centre]},
@@ -319,7 +379,7 @@ class Place(ActionSkill):
         """The preferred regions for the target's kind that the arena has and the strategy allows (`region`
         port's first; `strategy` None reads the `strategy` port)."""
         prm = self.params
-        kind = kind_of(target["class"])
+        kind = preference_key(target["class"], prm.preferences)
         if strategy is None and "strategy" in self.keys:
             strategy = self.read("strategy", None)
         names = [n for n in prm.preferences.get(kind, []) if n in self.arena.placing_regions and allowed(n, strategy)]
@@ -358,28 +418,105 @@ class Place(ActionSkill):
 
     def _spots(self, name: str, held: Held, q: dict, odom: Pose2D, z: float) -> list:
         """Candidate spots in region `name` for the object and the part of the hand that goes down between
-        the region's walls with it, released with the grasp point at height `z`."""
+        the region's walls with it, released with the grasp point at height `z` over the floor (free spots) or
+        as much higher as the rim it is stacked on (spots on top, after every free one)."""
         prm = self.params
         region = self.arena.placing_regions[name]
-        wall_top = float(region.center[2]) + float(region.size[2]) / 2.0
-        held = held.with_hand(hand_extent(self.robot, q, wall_top - z))
+        floor = _floor(region)
+        wall_top = floor + float(region.size[2])
         used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).get(name, [])
         keep_out = inside_regions(self.arena.placing_regions, name)
-        return spots(
-            region,
-            held,
-            closing_yaw_map(self.robot, q, odom),
-            used,
-            (odom.x, odom.y),
-            prm.margin,
-            prm.step,
-            prm.spacing.get(held.kind, DEFAULT_SPACING[held.kind]),
-            keep_out=keep_out,
-        )
+        yaw = closing_yaw_map(self.robot, q, odom)
+        spacing = prm.spacing.get(held.kind, DEFAULT_SPACING[held.kind])
 
-    def _heights(self, names: list[str], held: Held) -> list[tuple[str, float]]:
-        """(region, release height) pairs in the order to try: regions in order, each from its gentlest height."""
-        return [(n, z) for n in names for z in self.release_heights(self.arena.placing_regions[n], held)]
+        def at(zz: float) -> list[Spot]:
+            grown = held.with_hand(hand_extent(self.robot, q, wall_top - zz))
+            return spots(region, grown, yaw, used, (odom.x, odom.y), prm.margin, prm.step, spacing, keep_out)
+
+        out = [sp for sp in at(z) if sp.rests_on is None]
+        for top in sorted({float(u[4]) for u in used if len(u) > 4 and u[4] is not None}):
+            out += [sp for sp in at(z + top - floor) if sp.rests_on is not None and abs(sp.rests_on - top) < 1e-9]
+        return out
+
+    def _heights(self, names: list[str], held: Held, gentle_only: bool = False) -> list[tuple[str, float]]:
+        """(region, release height) pairs in the order to try: the releases the object falls at most `max_drop`
+        from, regions in order, each from its gentlest height; then (unless `gentle_only`) the higher ones."""
+        prm = self.params
+        pairs = []
+        for i, n in enumerate(names):
+            region = self.arena.placing_regions[n]
+            for j, z in enumerate(self.release_heights(region, held)):
+                fall = z - held.hold_depth - _floor(region)
+                pairs.append((fall > prm.max_drop + 1e-9, i, j, n, z))
+        return [(n, z) for high, _, _, n, z in sorted(pairs) if not (high and gentle_only)]
+
+    def held(self, grasp: dict, target: dict) -> Held:
+        """The footprint of the object in the hand and the fingers (`held_object`), cutlery at least
+        `cutlery_length` long, an object held from the side with `side_slack` more room along the approach."""
+        prm = self.params
+        held = held_object(grasp, target, float(self.body.gripper.opening()), min_length=prm.cutlery_length)
+        if held.side_grasp and prm.side_slack > 0:
+            c0, c1, g0, g1 = held.box
+            held = replace(held, box=(c0, c1, g0 - prm.side_slack, g1 + prm.side_slack))
+        return held
+
+    def coming(self, target: dict) -> dict[str, list[Coming]]:
+        """The tableware still on the table besides the target (the `objects` port), in the order it will be
+        picked (by class priority), by the first region each one would be placed into."""
+        if "objects" not in self.keys:
+            return {}
+        records = [
+            r
+            for r in self.read("objects", None) or []
+            if r.get("class") in ("dish", "bowl", "glass") and not same_object(r, target, 0.1, 0.02)
+        ]
+        records.sort(key=lambda r: float(r.get("priority", PRIORITY.get(r["class"], 1.0))))
+        out: dict[str, list[Coming]] = {}
+        for r in records:
+            try:
+                first = self.region_names(r, first="")[0]
+            except Abort:
+                continue
+            out.setdefault(first, []).append(Coming(float(r.get("radius", 0.05)), r["class"] == "glass"))
+        return out
+
+    def _leave_room(self, name: str, held: Held, candidates: list[Spot], wanted: int, odom: Pose2D) -> list[Spot]:
+        """`candidates` with those that leave room for all the tableware still to come into region `name` first
+        (`room_left`), the nearer to the robot at `odom` that room the sooner, then those that leave room for
+        fewer; the search stops once `wanted` good ones are found (the rest keep their order, after them)."""
+        coming = getattr(self, "_coming", {}).get(name, [])
+        if not coming or held.radius <= 0 or not candidates:
+            return candidates
+        prm = self.params
+        region = self.arena.placing_regions[name]
+        used = self.context.shared.setdefault(PLACEMENTS_KEY, {}).get(name, [])
+        keep_out = inside_regions(self.arena.placing_regions, name)
+        near = (float(odom.x), float(odom.y))
+        cache: dict[tuple, tuple[int, float]] = {}
+        scored: list[tuple[int, int, int, Spot]] = []
+        good = 0
+        for i, spot in enumerate(candidates):
+            key = (round(float(spot.centre[0]), 2), round(float(spot.centre[1]), 2), spot.on_top)
+            if key not in cache:
+                me = [float(spot.centre[0]), float(spot.centre[1]), held.radius, held.side_grasp]
+                me.append(None if held.side_grasp or spot.on_top else 0.0)  # what may be stacked on it
+                cache[key] = room_left(region, [*used, me], coming, prm.margin, keep_out, near=near)
+            count, far = cache[key]
+            # all of them first; then the nearer to the robot they would go (in steps of `REACH_STEP`), then as
+            # ranked before
+            scored.append((-count, math.floor(far / REACH_STEP), i, spot))
+            good += count == len(coming)
+            if good >= wanted:
+                break
+        scored.sort(key=lambda t: t[:3])
+        return [t[3] for t in scored] + candidates[len(scored) :]
+
+    def _release_z(self, name: str, spot: Spot, z: float) -> float:
+        """The release height for `spot` when the object goes on top of an earlier one: `z` (planned over the
+        region's floor) raised by the height of that one's rim above the floor."""
+        if spot.rests_on is None:
+            return z
+        return z + spot.rests_on - _floor(self.arena.placing_regions[name])
 
     def _clear(self, name: str, odom: Pose2D):
         """The predicate `q -> bool`: the arm keeps out of the dishwasher's boxes; the hand may enter `name`."""
@@ -414,8 +551,9 @@ class Place(ActionSkill):
             self._why.append(f"{name}: every free spot is out of the arm's reach from here")
         return kept
 
-    def find(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
-        """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none.
+    def find(self, names: list[str], held: Held, odom: Pose2D, q: dict, gentle_only: bool = False) -> PlacePlan | None:
+        """The first reachable placement, regions in order, from `odom` with the arm at `q`; None if none
+        (`gentle_only`: none the object would fall from farther than `max_drop`).
 
         None at once for an arm of fewer than 6 joints (HSR's 5): it meets a release pose, position and heading,
         from a fixed base only by chance, so the search is left to `find_with_base`.
@@ -426,7 +564,7 @@ class Place(ActionSkill):
             return None
         self._palm = palm_offset(self.robot, q)
         rot = grasp_frame_pose(self.robot, q)[:3, :3]
-        for name, z in self._heights(names, held):
+        for name, z in self._heights(names, held, gentle_only):
             candidates = self._spots(name, held, q, odom, z)
             if not candidates:
                 c0, c1, g0, g1 = held.box
@@ -435,13 +573,14 @@ class Place(ActionSkill):
                     "not counted)"
                 )
             candidates = self._within_reach(name, candidates, z, odom, OUT_OF_REACH)
+            candidates = self._leave_room(name, held, candidates, prm.max_spots, odom)
             for spot in _budget(candidates, prm.max_spots):
                 try:
                     return plan_spot(
                         self.robot,
                         name,
                         spot,
-                        z,
+                        self._release_z(name, spot, z),
                         odom,
                         q,
                         rot,
@@ -454,25 +593,34 @@ class Place(ActionSkill):
                     self._why.append(f"{name}: {exc}")
         return None
 
-    def find_with_base(self, names: list[str], held: Held, odom: Pose2D, q: dict) -> PlacePlan | None:
+    def find_with_base(
+        self, names: list[str], held: Held, odom: Pose2D, q: dict, gentle_only: bool = False
+    ) -> PlacePlan | None:
         """A placement after a small base move (whole-body IK for the release pose, then the fixed-base plan
-        checked from there); its `base` is the base goal. None if none.
+        checked from there); its `base` is the base goal. None if none (`gentle_only`: as in `find`).
 
-        The base only steps sideways, backs off or turns (never forwards, into the dishwasher it faces): the
-        arena map does not say where the dishwasher's door and racks stand, so forwards is not known to be free.
+        The base steps sideways, backs off or turns, and moves forwards (into the dishwasher it faces) only
+        `base_forward`, or farther while its footprint keeps `keep_out_clearance` from the arena map's keep-out
+        areas (the dishwasher and its open door).
         """
         robot, prm = self.robot, self.params
         self._palm = palm_offset(robot, q)
         rot_now = grasp_frame_pose(robot, q)[:3, :3]
         d = prm.base_adjust
-        bounds = ((-d, prm.base_forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
+        footprint = float(robot.profile.base.footprint_radius)
+        room = self.arena.keep_out_distance(odom.x, odom.y)
+        forward = max(prm.base_forward, min(d, room - footprint - prm.keep_out_clearance))
+        bounds = ((-d, forward), (-d, d), (-prm.base_turn, prm.base_turn))  # in the robot's own frame
         reach = robot.arm_reach
-        shoulder_moves = math.hypot(max(d, prm.base_forward), d) + float(np.linalg.norm(reach.high[:2]) * prm.base_turn)
-        for name, z in self._heights(names, held):
+        shoulder_moves = math.hypot(max(d, forward), d) + float(np.linalg.norm(reach.high[:2]) * prm.base_turn)
+        budget = prm.max_side_base_spots if held.side_grasp else prm.max_base_spots
+        for name, z0 in self._heights(names, held, gentle_only):
             candidates = self._within_reach(
-                name, self._spots(name, held, q, odom, z), z, odom, OUT_OF_REACH, shoulder_moves
+                name, self._spots(name, held, q, odom, z0), z0, odom, OUT_OF_REACH, shoulder_moves
             )
-            for spot in _budget(candidates, prm.max_base_spots):
+            candidates = self._leave_room(name, held, candidates, budget, odom)
+            for spot in _budget(candidates, budget):
+                z = self._release_z(name, spot, z0)
                 release = odom.inverse_transform_point([spot.hand[0], spot.hand[1], z])
                 rot = rot_z(spot.turn) @ rot_now
                 res = robot.solve_ik(
@@ -488,6 +636,10 @@ class Place(ActionSkill):
                 st = res.base
                 p = odom.transform_point([st.x, st.y, 0.0])
                 goal = Pose2D(float(p[0]), float(p[1]), odom.yaw + st.yaw)
+                if st.x > prm.base_forward + 1e-6 and (
+                    self.arena.keep_out_distance(goal.x, goal.y) < footprint + prm.keep_out_clearance - 1e-3
+                ):
+                    continue  # farther forwards than `base_forward` only while clear of the keep-out areas
                 rot_goal = rot_z(-st.yaw) @ rot_now  # the hand as now, seen from the moved base
                 try:
                     return plan_spot(
@@ -563,15 +715,19 @@ class ApproachRegion(ActionSkill):
         planner._why = []
         regions = planner.region_names(target, first="", strategy=self.read("strategy", None))
         q = current_joints(self.robot, self.body)
-        held = held_object(grasp, target, float(self.body.gripper.opening()))
+        held = planner.held(grasp, target)
+        planner._coming = planner.coming(target)
         goal, chosen, where = self.arena.places[places[0]], None, places[0]
-        for region in regions:
-            for name in places:
-                at = self.arena.places[name]
-                if planner.find([region], held, at, q) is not None or (
-                    prm.base_adjust and planner.find_with_base([region], held, at, q) is not None
-                ):
-                    goal, chosen, where = at, region, name
+        for gentle_only in (True, False):  # a place with a gentle release into any region first
+            for region in regions:
+                for name in places:
+                    at = self.arena.places[name]
+                    if planner.find([region], held, at, q, gentle_only) is not None or (
+                        prm.base_adjust and planner.find_with_base([region], held, at, q, gentle_only) is not None
+                    ):
+                        goal, chosen, where = at, region, name
+                        break
+                if chosen is not None:
                     break
             if chosen is not None:
                 break

@@ -5,11 +5,15 @@ closing axis (projected on the floor) and `g` = up x c, both relative to the gra
 position of the grasp point over the region and a turn of the hand about the vertical; it is valid when the
 whole footprint (object and fingers) lies inside the region, a `margin` from its sides, so nothing is lowered
 onto a rack's wall, and a dish, bowl or glass does not overlap one placed before (`used` entries
-[x, y, radius, upright]) in a shallow region (a tray), nor a glass in any region. Valid placements are ranked:
+[x, y, radius, upright, top]). The one exception is a stack in a region deep enough (a rack): a dish or bowl
+centred on an earlier one no wider than itself and not a glass, which it covers like a lid, resting on its rim
+(`top`, the height of that rim, is where it is let go above). Valid placements are ranked: free before on top;
 the gap between the object's rim and those of earlier placements in that region as wide as possible, up to
-`spacing` (spread them out; in a rack, where a dish may go onto a bowl, the spots on top of one come after
-every free one), then near the robot, then little turning; the first that the arm reaches by IK (straight down
-from above the spot, then straight back up) is the plan.
+`spacing` (spread them out), then near the robot, then little turning; the first that the arm reaches by IK
+(straight down from above the spot, then straight back up) is the plan.
+
+`room_left` looks ahead: whether the tableware still to come (the objects still on the table) will find room
+in the region too, free or stacked as above, after a placement.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ PAD_THICKNESS = 0.015  # m: how far a pad reaches beyond the opening
 STACK_DEPTH = (
     0.1  # m: a region at least this deep holds a dish on a bowl; in a shallower one tableware must not overlap
 )
+STACK_OFFSET = 0.015  # m: a stacked object's centre this close to the centre of the one it rests on, at most
 RELEASE_RESTARTS = 2  # random IK restarts per release pose: many spots are tried, most unreachable ones fail fast
 
 
@@ -106,9 +111,10 @@ def palm_offset(robot, q: dict) -> float:
     return float(hand_corner_points(robot, q, links)[:, 2].min() - grasp_frame_pose(robot, q)[2, 3])
 
 
-def held_object(grasp: dict, target: dict, opening: float) -> Held:
+def held_object(grasp: dict, target: dict, opening: float, min_length: float = 0.0) -> Held:
     """The `Held` footprint from the grasp `reach` executed (map-frame closing axis and grasp point), the
-    object's record (centre, radius or length and width, principal axis) and the fingers' opening now."""
+    object's record (centre, radius or length and width, principal axis) and the fingers' opening now; cutlery
+    at least `min_length` long, about the grasp point (perception can see it short)."""
     c = _unit2(grasp["closing"])
     g = np.array([-c[1], c[0]])
     pos = np.asarray(grasp["position"], dtype=float)[:2]
@@ -118,6 +124,7 @@ def held_object(grasp: dict, target: dict, opening: float) -> Held:
     if target.get("class") == "cutlery":
         a = _unit2(target.get("axis", g))
         half_l = 0.5 * float(target.get("length", max(target.get("size", [0.2, 0.02])[:2])))
+        half_l = max(half_l, 0.5 * min_length + abs(float(d @ a)))  # covering min_length about the grasp point
         half_w = 0.5 * float(target.get("width", min(target.get("size", [0.2, 0.02])[:2])))
         ac, ag = abs(float(a @ c)), abs(float(a @ g))
         ec = half_l * ac + half_w * ag
@@ -150,12 +157,14 @@ def carried_points(grasp: dict, target: dict, sides: int = 12) -> np.ndarray:
 
 @dataclass
 class Spot:
-    """A placement: the grasp point's map XY, the hand's turn about the vertical, the object's centre XY."""
+    """A placement: the grasp point's map XY, the hand's turn about the vertical, the object's centre XY; for
+    one on top of an earlier placement, the map height of that one's rim it comes to rest on (`rests_on`)."""
 
     hand: np.ndarray
     turn: float
     centre: np.ndarray
-    on_top: bool = False  # the object would lie partly on one placed before (ranked after every free spot)
+    on_top: bool = False  # the object would lie on one placed before (ranked after every free spot)
+    rests_on: float | None = None  # map z the object's bottom comes to rest at (None: the region's floor)
 
 
 def _wrap(a: float) -> float:
@@ -171,6 +180,17 @@ def _radius(used_entry) -> float:
 def _upright(used_entry) -> bool:
     """Whether an earlier placement stands upright (a glass, placed as it was grasped: from the side)."""
     return len(used_entry) > 3 and bool(used_entry[3])
+
+
+def _top(used_entry) -> float | None:
+    """The map height of an earlier placement's rim (None when not recorded)."""
+    return float(used_entry[4]) if len(used_entry) > 4 and used_entry[4] is not None else None
+
+
+def _stacks_on(u, radius: float) -> bool:
+    """Whether an object of horizontal `radius` may be stacked on the earlier placement `u`: u is tableware, not
+    a glass, no wider than the object (it rests on u's rim like a lid), with its rim height known."""
+    return _radius(u) > 0.0 and not _upright(u) and _radius(u) <= radius + 1e-9 and _top(u) is not None
 
 
 def spots(
@@ -197,7 +217,8 @@ def spots(
     if hx <= 0 or hy <= 0:
         return []
     out: list[tuple[tuple, Spot]] = []
-    shallow = held.radius > 0 and float(region.size[2]) < STACK_DEPTH
+    stackable = held.radius > 0 and not held.side_grasp and float(region.size[2]) >= STACK_DEPTH
+    bases = [u for u in used if stackable and _stacks_on(u, held.radius)]
     corners = held.corners()
     centre = np.asarray(held.centre)
     for turn in turns:
@@ -217,6 +238,11 @@ def spots(
         xs = np.unique(np.append(xs, 0.5 * (x0 + x1)))
         ys = np.unique(np.append(ys, 0.5 * (y0 + y1)))
         grid = np.array([[x, y] for x in xs for y in ys])
+        # and the hand positions that centre the object on an earlier one it may be stacked on
+        stack = [np.asarray(u[:2], dtype=float) - rot @ centre for u in bases]
+        stack = [h for h in stack if x0 - 1e-9 <= h[0] <= x1 + 1e-9 and y0 - 1e-9 <= h[1] <= y1 + 1e-9]
+        if stack:
+            grid = np.vstack([grid, np.array(stack)])
         ok = np.ones(len(grid), dtype=bool)
         for other in keep_out or ():
             ox, oy, _ = other.center
@@ -230,18 +256,21 @@ def spots(
             ok &= apart
         for p in grid[ok]:
             obj = p + rot @ centre
-            if any(
-                (shallow or held.side_grasp or _upright(u)) and math.dist(obj, u[:2]) < _radius(u) + held.radius
-                for u in used
-            ):
-                continue  # it would lie above the region's top on one placed before, or on (or under) a glass
+            rests_on = None
+            if held.radius > 0:  # tableware: beside the earlier tableware, or centred on one it may cover
+                under = [u for u in used if math.dist(obj, u[:2]) < _radius(u) + held.radius]
+                if under:
+                    u = under[0]
+                    if len(under) > 1 or not any(u is b for b in bases) or math.dist(obj, u[:2]) > STACK_OFFSET:
+                        continue  # partly on one placed before, on or under a glass, or above a tray's lip
+                    rests_on = _top(u)
             free = min((math.dist(obj, u[:2]) - _radius(u) - held.radius for u in used), default=math.inf)
-            on_top = held.radius > 0 and free < 0.0
+            on_top = rests_on is not None
             # free before on top, then spread out (in steps of a quarter spacing, up to one spacing), then near
             # the robot
             spread = -math.floor(4.0 * min(max(free, 0.0), spacing) / spacing)
             key = (on_top, spread, round(math.dist(p, robot_xy), 2), abs(turn))
-            out.append((key, Spot(p.copy(), float(turn), obj, on_top)))
+            out.append((key, Spot(p.copy(), float(turn), obj, on_top, rests_on)))
     out.sort(key=lambda kv: kv[0])
     return [s for _, s in out]
 
@@ -356,3 +385,105 @@ def closing_yaw_map(robot, q: dict, base: Pose2D) -> float:
     rot = grasp_frame_pose(robot, q)[:3, :3]
     c = rot_z(base.yaw) @ rot @ np.asarray(robot.profile.grasp_closing_axis, dtype=float)
     return math.atan2(float(c[1]), float(c[0]))
+
+
+@dataclass(frozen=True)
+class Coming:
+    """Tableware still to be placed in a region, as a disc: its horizontal radius; `upright` for a glass (nothing
+    goes onto it, it goes onto nothing)."""
+
+    radius: float
+    upright: bool = False
+
+
+def room_left(
+    region,
+    used: list,
+    coming: list[Coming],
+    margin: float = 0.01,
+    keep_out: list | None = None,
+    step: float = 0.02,
+    gap: float = 0.02,
+    branches: int = 24,
+    near=None,
+) -> tuple[int, float]:
+    """How many of `coming`, in that order, still find a spot in `region` (map frame) besides the `used` ones,
+    and how far the farthest of those spots is from `near` (the robot: the nearer, the likelier the arm reaches
+    it; 0 without `near`).
+
+    A spot is a free disc (`margin` inside the region's sides, off the `keep_out` boxes grown by `margin`, `gap`
+    off every earlier disc), or, for a dish or bowl in a region deep enough, centred on an earlier one it may
+    cover as in `spots`. Of the arrangements found, the one placing the most wins, then the one whose farthest
+    near rim is nearest to `near`. The search tries up to `branches` spots for each object but the last (stacks
+    first, then spots a wider one still to come could be stacked on, then the others, each group nearest first)
+    before it gives up on the rest: a lower bound, cheap enough to rank many candidate placements by.
+    """
+    cx, cy, _ = (float(v) for v in region.center)
+    sx, sy, sz = (float(v) for v in region.size)
+    deep = sz >= STACK_DEPTH
+    boxes = [
+        (float(b.center[0]), float(b.center[1]), b.size[0] / 2.0 + margin, b.size[1] / 2.0 + margin)
+        for b in keep_out or ()
+    ]
+    nx, ny = (float(near[0]), float(near[1])) if near is not None else (cx, cy)
+    far = (lambda x, y, r: np.hypot(x - nx, y - ny) - r) if near is not None else (lambda x, y, r: 0.0 * x)
+
+    def options(placed: list, k: int) -> tuple[list, np.ndarray]:
+        c = coming[k]
+        r = c.radius
+        hx, hy = sx / 2.0 - margin - r, sy / 2.0 - margin - r
+        out: list = []
+        if deep and not c.upright:
+            for u in placed:
+                inside = abs(u[0] - cx) <= hx + 1e-9 and abs(u[1] - cy) <= hy + 1e-9
+                alone = all(v is u or math.dist(v[:2], u[:2]) >= _radius(v) + r for v in placed)  # covers only u
+                if _stacks_on(u, c.radius) and inside and alone:
+                    out.append([float(u[0]), float(u[1]), c.radius, False, None])
+        costs = [float(far(np.float64(o[0]), np.float64(o[1]), r)) for o in out]
+        if hx < 0 or hy < 0:
+            return out, np.array(costs)
+        xs = np.unique(np.append(np.linspace(cx - hx, cx + hx, max(2, int(2 * hx / step) + 2)), cx))
+        ys = np.unique(np.append(np.linspace(cy - hy, cy + hy, max(2, int(2 * hy / step) + 2)), cy))
+        gx, gy = (a.ravel() for a in np.meshgrid(xs, ys))
+        ok = np.ones(gx.shape, dtype=bool)
+        for v in placed:
+            ok &= np.hypot(gx - v[0], gy - v[1]) >= _radius(v) + r + gap - 1e-9
+        for bx, by, ex, ey in boxes:
+            ok &= (np.abs(gx - bx) >= ex + r) | (np.abs(gy - by) >= ey + r)
+        cost = far(gx, gy, r)
+        if k == len(coming) - 1:  # the last one: its nearest free spot
+            groups = [np.flatnonzero(ok)]
+            room = 1
+        else:
+            # first where a wider one still to come could be stacked on it
+            wider = [w.radius for w in coming[k + 1 :] if not w.upright and w.radius >= c.radius]
+            inner = np.zeros(gx.shape, dtype=bool)
+            if deep and not c.upright and wider:
+                wx, wy = sx / 2.0 - margin - max(wider), sy / 2.0 - margin - max(wider)
+                inner = (np.abs(gx - cx) <= wx + 1e-9) & (np.abs(gy - cy) <= wy + 1e-9)
+            groups = [np.flatnonzero(ok & inner), np.flatnonzero(ok & ~inner)]
+            room = branches
+        idx: list = []
+        for group in groups:
+            left = room - len(idx)
+            if left > 0 and len(group):
+                idx += list(group[np.argsort(cost[group], kind="stable")][:left])
+        out += [[float(gx[i]), float(gy[i]), c.radius, c.upright, None if c.upright else 0.0] for i in idx]
+        return out, np.array(costs + [float(cost[i]) for i in idx])
+
+    best = (0, 0.0)
+
+    def fit(placed: list, k: int, worst: float) -> None:
+        nonlocal best
+        if k > best[0] or (k == best[0] and worst < best[1]):
+            best = (k, worst)
+        if k == len(coming) or (best[0] == len(coming) and worst >= best[1]):
+            return  # all placed, or no nearer arrangement of them all down this way
+        found, costs = options(placed, k)
+        for o, c in zip(found, costs, strict=True):
+            fit(placed + [o], k + 1, max(worst, float(c)))
+            if best[0] == len(coming) and near is None:
+                return  # any arrangement of them all will do
+
+    fit([list(u) for u in used], 0, 0.0)
+    return best

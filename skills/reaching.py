@@ -8,7 +8,8 @@ fixed base:
     current pose --(joint motion)--> above --(line)--> pre-grasp --(slow line)--> grasp
 
 For a side grasp (glass) the rotation about the vertical is left to the IK (`free_axis`: a glass can be taken
-from any side), then the hand keeps the rotation it found along the whole line, so the approach is straight.
+from any side), then the hand keeps the rotation it found along the whole line, so the approach is straight
+(level, or pitched down by the geometry's `glass_pitch`).
 Both finger orders (the grasp turned half a turn about its approach) are tried; the one closer to the current
 arm configuration wins.
 """
@@ -207,9 +208,11 @@ def _plan_variant(
     wanted_closing = plan.closing
     rot = grasp_frame_pose(robot, q_grasp)[:3, :3]
     approach = rot @ approach_axis
-    if plan.side_grasp:
-        horizontal = np.array([approach[0], approach[1], 0.0])
-        if abs(approach[2]) > 0.1 or float(horizontal @ plan.approach) < math.cos(cone) * np.linalg.norm(horizontal):
+    if plan.side_grasp:  # level, or pitched down as planned; from the robot's side of the object
+        horizontal, wanted = approach[:2], plan.approach[:2]
+        if abs(approach[2] - plan.approach[2]) > 0.1 or float(horizontal @ wanted) < math.cos(cone) * float(
+            np.linalg.norm(horizontal) * np.linalg.norm(wanted)
+        ):
             raise PlanningError("the side grasp found comes from the far side of the object")
     plan = replace(plan, approach=approach / np.linalg.norm(approach), closing=rot @ closing_axis)
     _check_turn(robot, [q_grasp], plan, wanted_closing, approach_axis, closing_axis, max_heading_error)

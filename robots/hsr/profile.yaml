@@ -5,6 +5,13 @@ description: Toyota HSR-B (hsrb4s), 5-DOF arm on a lift, Xtion head camera, one-
 urdf: hsr.urdf
 ik_seeds: robots.hsr.analytic:seeds   # closed-form seeds for the 5-DOF arm (robots/hsr/analytic.py)
 
+grasp_geometry:              # this hand's numbers in place of skills.grasping.GraspGeometry's defaults
+  glass_pitch: 0.785         # rad: the side approach to a glass comes down 45 deg, so that its wrist rides above
+                             # the grasp point and the glass goes down between a rack's walls (a level hand and
+                             # arm stay above the walls and let the glass fall 14 cm)
+  glass_min_height: 0.075    # m above the table: a pitched palm clears the rim of an 11.5 cm tumbler (a clear
+                             # glass is often seen far shorter than it is: its depth is missing)
+
 base:
   type: holonomic            # omnidirectional (active-caster drive)
   frame: base_footprint

@@ -4,6 +4,13 @@ name: tiago
 description: PAL TIAGo, differential base, lifting torso, 7-DOF arm, Xtion head camera, parallel gripper
 urdf_builder: robots.tiago.urdf:build_urdf
 
+grasp_geometry:              # this hand's numbers in place of skills.grasping.GraspGeometry's defaults
+  glass_pitch: 0.785         # rad: the side approach to a glass comes down 45 deg, so that its wrist rides above
+                             # the grasp point and the glass goes down between a rack's walls (a level hand and
+                             # arm stay above the walls and let the glass fall 14 cm)
+  glass_min_height: 0.075    # m above the table: a pitched palm clears the rim of an 11.5 cm tumbler (a clear
+                             # glass is often seen far shorter than it is: its depth is missing)
+
 base:
   type: differential         # PMB-2
   frame: base_footprint

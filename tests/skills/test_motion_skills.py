@@ -304,9 +304,9 @@ def test_in_a_rack_a_dish_may_go_onto_a_bowl_but_nothing_goes_onto_or_under_a_gl
     rack = Region(center=(0.5, 0.0, 0.3), size=(0.26, 0.26, 0.12))  # deep enough to stack, too small to spread
     dish = Held(box=(-0.02, 0.2, -0.09, 0.09), centre=(0.09, 0.0), hold_depth=0.02, side_grasp=False, radius=0.09)
     glass = Held(box=(-0.04, 0.04, -0.05, 0.05), centre=(0.0, 0.0), hold_depth=0.03, side_grasp=True, radius=0.035)
-    bowl_in = [[0.5, 0.0, 0.07, False]]
+    bowl_in = [[0.5, 0.0, 0.07, False, 0.31]]  # [x, y, radius, upright, top of its rim]
     glass_in = [[0.5, 0.0, 0.035, True]]
-    assert any(sp.on_top for sp in spots(rack, dish, 0.0, bowl_in, (0.0, 0.0), margin=0.0))
+    assert any(sp.on_top and sp.rests_on == 0.31 for sp in spots(rack, dish, 0.0, bowl_in, (0.0, 0.0), margin=0.0))
     # a dish cannot go onto the glass, and this rack has no room beside it
     assert spots(rack, dish, 0.0, glass_in, (0.0, 0.0), margin=0.0) == []
     # in a rack 42 cm wide there is room beside the glass, and only there
