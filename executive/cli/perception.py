@@ -382,11 +382,13 @@ def train_from_scenes(args: argparse.Namespace, name: str):
         unseen = sorted(k for k, v in seen.items() if v == 0) + sorted(
             f"a whole {c}" for c, v in classes.items() if v < MIN_PER_CLASS
         )
-        if unseen:
+        if unseen and not getattr(args, "lenient", False):
             raise InputError(
                 f"in {len(views)} scenes {', '.join(unseen)} never came into view; check the scenario's layout, "
                 "--look-depth or --back-off"
             )
+        if unseen:  # an auto model does with what it saw: an unseen colour is found by geometry at run time
+            notes.append(f"in {len(views)} scenes {', '.join(unseen)} never came into view")
         table_h = float(sampler.arena.table_height)
         samples = [training_sample(v.frame, masks, table_height=table_h) for v, masks in colour_views]
         if args.export:
@@ -400,7 +402,14 @@ def train_from_scenes(args: argparse.Namespace, name: str):
             truth = truth_objects(v)
             clean = [wholly_seen(o) for o in v.objects]
             labelled += labelled_features(perception, v.frame, truth, clean)
-        model.thresholds = learn_thresholds(labelled)
+        seen_classes = {lab for _, lab in labelled}
+        absent = [c for c in ("glass", "dish", "bowl", "cutlery") if c not in seen_classes]
+        fallback = None
+        if absent:  # a table without, say, a glass: that class's thresholds come from the robot's own model
+            donor = default_model_name(args.robot)
+            fallback = PerceptionModel.load(donor).thresholds
+            notes.append(f"no training {', '.join(absent)} in view: those thresholds come from the model {donor!r}")
+        model.thresholds = learn_thresholds(labelled, fallback=fallback)
         counts = {c: sum(1 for _, lab in labelled if lab == c) for c in ("glass", "dish", "bowl", "cutlery")}
         used = [v.seed for v, _ in colour_views]
         notes.append(
@@ -503,8 +512,16 @@ def auto_model(
             seed=seed,
             export=None,
             quiet=not progress,
+            lenient=True,
         )
-        model, notes = train_from_scenes(args, f"auto_{key}")
+        from skills.perception import ColourError, ThresholdError
+        from skills.perception.model import MODELS_DIR
+
+        try:
+            model, notes = train_from_scenes(args, f"auto_{key}")
+        except (ThresholdError, ColourError, InputError) as exc:  # the robot's own model rather than no trial
+            donor = default_model_name(robot)
+            return MODELS_DIR / f"{donor}.yaml", f"perception model: {donor} (auto could not train one: {exc})"
         model.save(path)
     return path, f"perception model: {path} (auto: " + "; ".join(notes) + ")"
 

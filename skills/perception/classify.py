@@ -117,13 +117,16 @@ class Thresholds:
 
 
 def learn_thresholds(
-    features_with_labels: Iterable[tuple[ObjectFeatures, str]], area_margin: float = 0.25
+    features_with_labels: Iterable[tuple[ObjectFeatures, str]],
+    area_margin: float = 0.25,
+    fallback: Thresholds | None = None,
 ) -> Thresholds:
     """Learn every threshold from (features, true class) pairs of training scenes.
 
-    Needs at least one object of every class; glass rows also teach the transparency rule, which is kept only
-    if the training glasses' depth fractions all lie below every other object's, and the glass radius (of those
-    measured from their outline).
+    Needs at least one object of every class, or a `fallback` (another model's thresholds) for the classes the
+    scenes do not have (a table without a glass): their area ranges, and the cuts that need them, come from it.
+    Glass rows also teach the transparency rule, which is kept only if the training glasses' depth fractions all
+    lie below every other object's, and the glass radius (of those measured from their outline).
     """
     by_class: dict[str, list[ObjectFeatures]] = {c: [] for c in CLASSES}
     for feat, label in features_with_labels:
@@ -131,34 +134,43 @@ def learn_thresholds(
             raise ThresholdError(f"unknown class {label!r}; the classes are {', '.join(CLASSES)}")
         by_class[label].append(feat)
     missing = [c for c, v in by_class.items() if not v]
-    if missing:
+    if missing and fallback is None:
         raise ThresholdError(f"no training objects of class {', '.join(missing)}: render scenes that contain them")
 
     def vals(classes, attr):
         return [getattr(f, attr) for c in classes for f in by_class[c]]
 
+    def split(low: list[str], high: list[str], attr: str, borrowed: Split | None, log: bool = False) -> Split:
+        lo_v, hi_v = vals(low, attr), vals(high, attr)
+        if (not lo_v or not hi_v) and borrowed is not None:
+            return borrowed
+        return learn_split(lo_v, hi_v, log=log)
+
+    fb = fallback
     area = {}
     for c, feats in by_class.items():
+        if not feats:
+            area[c] = fb.area[c]
+            continue
         a = np.array([f.metric_area for f in feats])
         lo, hi = np.percentile(a, [1, 99]) if a.size >= 10 else (a.min(), a.max())
         area[c] = (float(lo * (1 - area_margin)), float(hi * (1 + area_margin)))
-    point_area = learn_split(vals(["cutlery", "glass"], "point_area"), vals(["dish", "bowl"], "point_area"), log=True)
-    small = ["cutlery"], ["glass"]
-    cut_h = learn_split(vals(small[0], "height"), vals(small[1], "height"))
-    cut_r = learn_split(vals(small[0], "xy_ratio"), vals(small[1], "xy_ratio"))
-    dish_h = learn_split(vals(["dish"], "height"), vals(["bowl"], "height"))
+    point_area = split(["cutlery", "glass"], ["dish", "bowl"], "point_area", fb and fb.point_area, log=True)
+    cut_h = split(["cutlery"], ["glass"], "height", fb and fb.cutlery_height)
+    cut_r = split(["cutlery"], ["glass"], "xy_ratio", fb and fb.cutlery_ratio)
+    dish_h = split(["dish"], ["bowl"], "height", fb and fb.dish_height)
     # the radius their widest rows show at the range their foot gives (the same measure that places a glass whose
     # foot is hidden), else half their width
     measured = [(f.colour, f.rim_radius or f.size[0] / 2) for f in by_class["glass"] if f.from_silhouette]
-    glass_radius = float(np.median([r for _, r in measured])) if measured else None
+    glass_radius = float(np.median([r for _, r in measured])) if measured else (fb.glass_radius if fb else None)
     glass_radii = {c: float(np.median([r for cc, r in measured if cc == c])) for c in sorted({c for c, _ in measured})}
-    glass_fraction = None
+    glass_fraction = fb.glass_depth_fraction if fb is not None and not by_class["glass"] else None
     gf = vals(["glass"], "depth_fraction")
     other = vals(["dish", "bowl", "cutlery"], "depth_fraction")
-    if max(gf) < min(other):
+    if gf and other and max(gf) < min(other):
         glass_fraction = learn_split(gf, other)
-    for name, split in (("point split", point_area), ("dish/bowl height", dish_h)):
-        if split.low >= split.high:
+    for name, sp in (("point split", point_area), ("dish/bowl height", dish_h)):
+        if sp.low >= sp.high:
             raise ThresholdError(f"{name}: the training features do not separate the classes (medians reversed)")
     return Thresholds(area, point_area, cut_h, cut_r, dish_h, glass_fraction, glass_radius, glass_radii)
 

@@ -316,3 +316,14 @@ def test_the_cutlery_roll_is_folded_into_the_half_turn_up_to_90_degrees(axis_deg
     a = math.radians(axis_deg)
     roll = grasp_angles("cutlery", feat(principal_axis=np.array([math.cos(a), math.sin(a), 0.0])))[0]
     assert roll == pytest.approx(math.radians(roll_deg))
+
+
+def test_thresholds_for_a_table_without_a_class_come_from_another_model():
+    rows = [(f, c) for f, c in training_rows(np.random.default_rng(0)) if c != "glass"]
+    with pytest.raises(ThresholdError, match="no training objects of class glass"):
+        learn_thresholds(rows)
+    donor = learn_thresholds(training_rows(np.random.default_rng(1)))
+    th = learn_thresholds(rows, fallback=donor)
+    assert th.area["glass"] == donor.area["glass"] and th.cutlery_height == donor.cutlery_height
+    assert th.area["dish"] != donor.area["dish"]  # what the table has is learnt from it
+    assert th.glass_radius == donor.glass_radius
