@@ -65,6 +65,7 @@ POSE_DOF = 6  # a hand position and orientation
 DEFAULT_SPACING = {"tableware": 0.03, "cutlery": 0.04}  # m between rims; cutlery (no rim) between centres
 DOWN_CLEARANCE = 0.04  # m between a carried object and the dishwasher's boxes it is lowered past
 REACH_STEP = 0.05  # m: placements leaving room for what is to come rank by how near it would go, in these steps
+LOOK_AHEAD = 4  # candidate spots checked for the room they leave: this many times the IK budget, at most
 DEFAULT_PREFERENCES = {
     # a glass first into the upper rack, whose low walls a hand holding it from the side can lower it between, and
     # which leaves the lower rack to the wide dish and bowl
@@ -483,7 +484,8 @@ class Place(ActionSkill):
     def _leave_room(self, name: str, held: Held, candidates: list[Spot], wanted: int, odom: Pose2D) -> list[Spot]:
         """`candidates` with those that leave room for all the tableware still to come into region `name` first
         (`room_left`), the nearer to the robot at `odom` that room the sooner, then those that leave room for
-        fewer; the search stops once `wanted` good ones are found (the rest keep their order, after them)."""
+        fewer; the search stops once `wanted` good ones are found, or `LOOK_AHEAD` times as many are checked (the
+        rest keep their order, after them)."""
         coming = getattr(self, "_coming", {}).get(name, [])
         if not coming or held.radius <= 0 or not candidates:
             return candidates
@@ -506,7 +508,7 @@ class Place(ActionSkill):
             # ranked before
             scored.append((-count, math.floor(far / REACH_STEP), i, spot))
             good += count == len(coming)
-            if good >= wanted:
+            if good >= wanted or len(scored) >= LOOK_AHEAD * wanted:
                 break
         scored.sort(key=lambda t: t[:3])
         return [t[3] for t in scored] + candidates[len(scored) :]

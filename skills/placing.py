@@ -414,9 +414,10 @@ def room_left(
     A spot is a free disc (`margin` inside the region's sides, off the `keep_out` boxes grown by `margin`, `gap`
     off every earlier disc), or, for a dish or bowl in a region deep enough, centred on an earlier one it may
     cover as in `spots`. Of the arrangements found, the one placing the most wins, then the one whose farthest
-    near rim is nearest to `near`. The search tries up to `branches` spots for each object but the last (stacks
-    first, then spots a wider one still to come could be stacked on, then the others, each group nearest first)
-    before it gives up on the rest: a lower bound, cheap enough to rank many candidate placements by.
+    near rim is nearest to `near`. The search tries up to `branches` spots for the first object (a quarter as many
+    for the later ones but the last: stacks first, then spots a wider one still to come could be stacked on, then
+    the others, each group nearest first) before it gives up on the rest: a lower bound, cheap enough to rank
+    many candidate placements by.
     """
     cx, cy, _ = (float(v) for v in region.center)
     sx, sy, sz = (float(v) for v in region.size)
@@ -462,7 +463,7 @@ def room_left(
                 wx, wy = sx / 2.0 - margin - max(wider), sy / 2.0 - margin - max(wider)
                 inner = (np.abs(gx - cx) <= wx + 1e-9) & (np.abs(gy - cy) <= wy + 1e-9)
             groups = [np.flatnonzero(ok & inner), np.flatnonzero(ok & ~inner)]
-            room = branches
+            room = branches if k == 0 else max(2, branches // 4)  # deeper down, fewer
         idx: list = []
         for group in groups:
             left = room - len(idx)
