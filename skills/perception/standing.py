@@ -65,6 +65,7 @@ class StandingParams:
     part_chroma: float = 0.06  # chromaticity distance under which a large raised part is its neighbour's own
     rim_rows: int = 40  # cells a see-through object's silhouette may be continued above the table's far edge
     rim_contrast: int = 10  # levels (8-bit) a glass's cells differ from the wall beside it, and the wall's sides do not
+    edge_cells: int = 3  # cells along the table's image outline where missing depth is a depth edge, not a hole
     min_glass_aspect: float = 0.25  # an object measured from its silhouette is at least this tall for its width
     float_height: float = 0.04  # m: an object found by geometry alone whose lowest part is higher does not stand
     hole_fraction: float = 0.2  # cells without depth over the table, share of an instance: a clear glass
@@ -144,7 +145,11 @@ def cell_map(frame, view, geo, roi, shape, scale: int, max_height: float, params
     if view.outline_px is not None:
         cv2.fillConvexPoly(poly, np.round((view.outline_px - (x0, y0)) / s).astype(np.int32), 1)
     in_image = poly.view(bool)
-    return Cells(height, valid, raised, flat, off, ~valid & in_image, in_image, strict, noise)
+    # no depth along the table's outline is the sensor failing at the jump to what lies behind the table, not a
+    # glass: holes are counted a few cells inside it
+    k = 2 * params.edge_cells + 1
+    interior = cv2.erode(poly, np.ones((k, k), np.uint8), borderType=cv2.BORDER_REPLICATE).view(bool)
+    return Cells(height, valid, raised, flat, off, ~valid & interior, in_image, strict, noise)
 
 
 def raised_threshold(frame, view, geo, z: np.ndarray, params: StandingParams) -> float | np.ndarray:
@@ -361,16 +366,18 @@ def extend_up(
     c0, c1 = x + int(cols[0]), x + int(cols[-1])
     H, W = in_image.shape
     edge = np.argmax(in_image[:, c0 : c1 + 1], axis=0)  # the far edge's row in these columns
-    if y + top > int(edge.min()) + 2:
+    if y + top > int(edge.min()) + params.edge_cells + 2:
         return mask, box  # its top is seen over the table: nothing to continue
     flank = max(2, (c1 - c0) // 3)
     lo, hi = c0 - 1 - flank, c1 + 1 + flank
     if lo < 0 or hi >= W or c1 - c0 < 3:
         return mask, box
     img = rgb_cells.astype(np.int16)
-    added = 0
-    r = y + top - 1
-    while r >= 0 and added < params.rim_rows:
+    # the rows between its top and the far edge (where depth fails at the edge) are the glass too
+    gap = max(0, y + top - int(edge.min()))
+    added = gap
+    r = y + top - 1 - gap
+    while r >= 0 and added < params.rim_rows + gap:
         inner = np.median(img[r, c0 + 1 : c1], axis=0)
         left = np.median(img[r, lo : c0 - 1], axis=0)
         right = np.median(img[r, c1 + 2 : hi + 1], axis=0)
@@ -379,7 +386,7 @@ def extend_up(
             break
         added += 1
         r -= 1
-    if added == 0:
+    if added == gap:  # nothing above the edge: leave it as it was
         return mask, box
     ny = min(y, y + top - added)
     grown = np.zeros((h + y - ny, w), dtype=bool)
